@@ -1,0 +1,164 @@
+"""Write sessions as ROS 2-profile MCAP (CDR, zstd chunks) that Foxglove and ROS 2 tools open."""
+
+from __future__ import annotations
+
+import os
+from enum import StrEnum
+from importlib import resources
+from pathlib import Path
+from types import TracebackType
+from typing import Any
+
+import cv2
+import mcap.exceptions
+from mcap.records import Schema
+from mcap.writer import CompressionType
+from mcap_ros2.writer import Writer as Ros2Writer
+
+from imgnav import __version__
+from imgnav.adapters.mcap import messages, topics
+from imgnav.errors import SessionError
+from imgnav.session import CameraCalibration, Frame
+
+_MSGDEFS = resources.files("imgnav.adapters.mcap") / "msgdefs"
+
+
+class ImageFormat(StrEnum):
+    """How frames are stored: PNG is lossless, JPEG is small."""
+
+    PNG = "png"
+    JPEG = "jpeg"
+
+
+def _msgdef(datatype: str) -> str:
+    return (_MSGDEFS / (datatype.replace("/msg/", "__") + ".msg")).read_text()
+
+
+class SessionWriter:
+    """Stream frames into an MCAP file; the file appears under its name only once complete.
+
+    Frames go to ``NAME.partial`` first; ``close()`` finishes the summary, fsyncs and renames, so
+    an existing file is never replaced by a half-written one. A writer killed mid-way leaves a
+    ``.partial`` file that ``imgnav session recover`` salvages.
+
+    Example::
+
+        with SessionWriter(path) as out:
+            for frame in frames:
+                out.write_frame(frame)
+    """
+
+    def __init__(
+        self,
+        path: Path,
+        image_format: ImageFormat = ImageFormat.PNG,
+        jpeg_quality: int = 95,
+        chunk_size_bytes: int = 1024 * 1024,
+        metadata: dict[str, str] | None = None,
+    ) -> None:
+        self.path = Path(path)
+        self.partial_path = self.path.with_name(self.path.name + ".partial")
+        self._image_format = image_format
+        self._jpeg_quality = jpeg_quality
+        try:
+            self._file = open(self.partial_path, "wb")  # noqa: SIM115 - closed in close()
+        except OSError as err:
+            msg = f"cannot write {self.partial_path}: {err.strerror}; check the output folder"
+            raise SessionError(msg) from err
+        self._writer = Ros2Writer(self._file, chunk_size=chunk_size_bytes, compression=CompressionType.ZSTD)
+        self._schemas: dict[str, Schema] = {}
+        self._sequence: dict[str, int] = {}
+        self._last_calibration: CameraCalibration | None = None
+        self._closed = False
+        self.frames_written = 0
+        self._writer.add_metadata("imgnav", {"tool_version": __version__, **(metadata or {})})
+
+    def _write(self, topic: str, datatype: str, message: dict[str, Any], stamp_ns: int) -> None:
+        schema = self._schemas.get(datatype)
+        if schema is None:
+            schema = self._writer.register_msgdef(datatype, _msgdef(datatype))
+            self._schemas[datatype] = schema
+        seq = self._sequence.get(topic, 0)
+        self._sequence[topic] = seq + 1
+        try:
+            self._writer.write_message(topic, schema, message, log_time=stamp_ns, publish_time=stamp_ns, sequence=seq)
+        except (mcap.exceptions.McapError, TypeError, ValueError) as err:
+            msg = f"cannot encode a {datatype} message for {topic}: {err}"
+            raise SessionError(msg) from err
+
+    def _encode(self, frame: Frame) -> tuple[str, bytes]:
+        if self._image_format == ImageFormat.JPEG:
+            ok, buf = cv2.imencode(".jpg", frame.image, [cv2.IMWRITE_JPEG_QUALITY, self._jpeg_quality])
+        else:
+            ok, buf = cv2.imencode(".png", frame.image)
+        if not ok:
+            msg = f"cannot encode frame {frame.frame_id} as {self._image_format}"
+            raise SessionError(msg)
+        return str(self._image_format), buf.tobytes()
+
+    def write_frame(self, frame: Frame, encoded: tuple[str, bytes] | None = None) -> None:
+        """Append one frame with its calibration, head angles, odometry and ground truth.
+
+        Args:
+            frame: the frame; its image is encoded as ``image_format`` unless ``encoded`` is given.
+            encoded: ``(format, bytes)`` of an already compressed image (kept byte for byte, as
+                ``session import`` does with JPEG and PNG files).
+        """
+        if self._closed:
+            msg = f"{self.path}: writer already closed"
+            raise SessionError(msg)
+        t = frame.stamp_ns
+        calib = frame.calibration
+        if calib is not None and (self._last_calibration is None or not calib.same_as(self._last_calibration)):
+            self._write(topics.CAMERA_INFO_TOPIC, "sensor_msgs/msg/CameraInfo", messages.camera_info_msg(t, calib), t)
+            self._last_calibration = calib
+        if frame.head is not None:
+            self._write(topics.HEAD_TOPIC, "sensor_msgs/msg/JointState", messages.joint_state_msg(t, frame.head), t)
+        if frame.odom is not None:
+            self._write(topics.ODOM_TOPIC, "nav_msgs/msg/Odometry", messages.odometry_msg(t, frame.odom), t)
+            self._write(topics.TF_TOPIC, "tf2_msgs/msg/TFMessage", messages.tf_msg(t, frame.odom), t)
+        if frame.truth is not None and frame.truth.pose is not None:
+            msg_gt = messages.pose_stamped_msg(t, frame.truth.pose)
+            self._write(topics.TRUTH_POSE_TOPIC, "geometry_msgs/msg/PoseStamped", msg_gt, t)
+        self._write(topics.FRAME_ID_TOPIC, "std_msgs/msg/String", {"data": frame.frame_id}, t)
+        fmt, data = encoded if encoded is not None else self._encode(frame)
+        optical = calib.frame_id if calib is not None else "camera_optical"
+        image_msg = messages.compressed_image_msg(t, fmt, data, optical)
+        self._write(topics.IMAGE_TOPIC, "sensor_msgs/msg/CompressedImage", image_msg, t)
+        self.frames_written += 1
+
+    def close(self) -> Path:
+        """Finish the file, fsync it and move it to its final name; returns that name."""
+        if self._closed:
+            return self.path
+        self._closed = True
+        self._writer.finish()
+        self._file.flush()
+        os.fsync(self._file.fileno())
+        self._file.close()
+        os.replace(self.partial_path, self.path)
+        return self.path
+
+    def abort(self) -> None:
+        """Stop after a failure: finish ``NAME.partial`` as a valid file of every frame written so
+        far, and leave it beside ``NAME`` (which, if it existed, is untouched)."""
+        if self._closed:
+            return
+        self._closed = True
+        try:
+            self._writer.finish()
+            self._file.flush()
+            os.fsync(self._file.fileno())
+        finally:
+            self._file.close()
+
+    def __enter__(self) -> SessionWriter:
+        return self
+
+    def __exit__(
+        self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
+    ) -> None:
+        if exc_type is None:
+            self.close()
+        else:
+            self.abort()

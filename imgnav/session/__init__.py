@@ -1,0 +1,22 @@
+"""The session model: a time-ordered stream of camera frames with what the robot knew at each.
+
+Pure data and pure functions; reading and writing files lives in ``imgnav.adapters``.
+"""
+
+from imgnav.session.calibration import CameraCalibration, DistortionModel, RobotProfile
+from imgnav.session.model import Frame, GroundTruth, HeadAngles, Pose2D, SessionMeta
+from imgnav.session.summary import DamageReport, SessionInfo, TopicInfo
+
+__all__ = [
+    "CameraCalibration",
+    "DamageReport",
+    "DistortionModel",
+    "Frame",
+    "GroundTruth",
+    "HeadAngles",
+    "Pose2D",
+    "RobotProfile",
+    "SessionInfo",
+    "SessionMeta",
+    "TopicInfo",
+]

@@ -1,0 +1,122 @@
+"""Camera intrinsics and the robot profile (camera height, floor-view tilt, pan angles, base)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from enum import StrEnum
+
+import numpy as np
+from numpy.typing import NDArray
+
+from imgnav.errors import CalibrationError
+
+
+class DistortionModel(StrEnum):
+    """Lens models, named as ROS ``sensor_msgs/CameraInfo.distortion_model`` names them."""
+
+    NONE = "none"
+    PLUMB_BOB = "plumb_bob"  # k1 k2 p1 p2 k3 (OpenCV's default 5 coefficients)
+    RATIONAL_POLYNOMIAL = "rational_polynomial"  # 8 coefficients
+    EQUIDISTANT = "equidistant"  # fisheye k1..k4 (cv2.fisheye)
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class CameraCalibration:
+    """Pinhole intrinsics with optional lens distortion.
+
+    Attributes:
+        width_px, height_px: image size the intrinsics belong to.
+        K: (3, 3) float64 camera matrix [[fx, 0, cx], [0, fy, cy], [0, 0, 1]], pixels.
+        D: (N,) float64 distortion coefficients of ``distortion_model``; empty for none.
+        distortion_model: the lens model of ``D``.
+        frame_id: the optical frame's name (ROS ``header.frame_id``).
+    """
+
+    width_px: int
+    height_px: int
+    K: NDArray[np.float64]
+    D: NDArray[np.float64]
+    distortion_model: DistortionModel = DistortionModel.PLUMB_BOB
+    frame_id: str = "camera_optical"
+
+    def __post_init__(self) -> None:
+        if self.width_px <= 0 or self.height_px <= 0:
+            msg = f"calibration image size must be positive, got {self.width_px}x{self.height_px}"
+            raise CalibrationError(msg)
+        if np.shape(self.K) != (3, 3) or not np.all(np.isfinite(self.K)):
+            msg = f"camera matrix K must be a finite 3x3 matrix, got shape {np.shape(self.K)}"
+            raise CalibrationError(msg)
+        if self.K[0, 0] <= 0 or self.K[1, 1] <= 0:
+            msg = f"focal lengths must be positive, got fx={self.K[0, 0]} fy={self.K[1, 1]}"
+            raise CalibrationError(msg)
+
+    @property
+    def fx(self) -> float:
+        return float(self.K[0, 0])
+
+    @property
+    def fy(self) -> float:
+        return float(self.K[1, 1])
+
+    @property
+    def cx(self) -> float:
+        return float(self.K[0, 2])
+
+    @property
+    def cy(self) -> float:
+        return float(self.K[1, 2])
+
+    @property
+    def has_distortion(self) -> bool:
+        return self.distortion_model != DistortionModel.NONE and bool(np.any(self.D != 0.0))
+
+    def same_as(self, other: CameraCalibration) -> bool:
+        """True when both describe the same camera (used to write CameraInfo only on change)."""
+        return (
+            self.width_px == other.width_px
+            and self.height_px == other.height_px
+            and self.distortion_model == other.distortion_model
+            and self.frame_id == other.frame_id
+            and np.array_equal(self.K, other.K)
+            and np.array_equal(self.D, other.D)
+        )
+
+    @staticmethod
+    def from_fov(width_px: int, height_px: int, hfov_rad: float) -> CameraCalibration:
+        """An ideal pinhole with square pixels and the principal point at the image centre."""
+        f = (width_px / 2.0) / math.tan(hfov_rad / 2.0)
+        K = np.array([[f, 0.0, (width_px - 1) / 2.0], [0.0, f, (height_px - 1) / 2.0], [0.0, 0.0, 1.0]])
+        return CameraCalibration(width_px, height_px, K, np.zeros(0), DistortionModel.NONE)
+
+
+@dataclass(frozen=True, slots=True)
+class RobotProfile:
+    """The robot's geometry, as [S08] Sect. II-B and Fig. 2 need it.
+
+    Attributes:
+        camera_height_m: height h of the camera centre above the floor.
+        floor_tilt_rad: tilt beta of the floor-view images (down positive).
+        pan_angles_rad: pan angles alpha of one panorama, left positive.
+        robot_width_m: the robot's width, for free-gap tests.
+        wheel_base_m: distance between the drive wheels.
+    """
+
+    camera_height_m: float = 0.40
+    floor_tilt_rad: float = math.radians(30.0)
+    pan_angles_rad: tuple[float, ...] = tuple(math.radians(a) for a in (-90.0, -45.0, 0.0, 45.0, 90.0))
+    robot_width_m: float = 0.40
+    wheel_base_m: float = 0.33
+
+    def __post_init__(self) -> None:
+        for name in ("camera_height_m", "robot_width_m", "wheel_base_m"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                msg = f"robot profile: {name} must be a positive number of metres, got {value}"
+                raise CalibrationError(msg)
+        if not -math.pi / 2 < self.floor_tilt_rad < math.pi / 2:
+            msg = f"robot profile: floor tilt must lie within (-90, 90) degrees, got {math.degrees(self.floor_tilt_rad):.1f}"
+            raise CalibrationError(msg)
+        if not self.pan_angles_rad:
+            msg = "robot profile: pan_angles_deg must list at least one angle"
+            raise CalibrationError(msg)
