@@ -198,6 +198,10 @@ def _node_value(node: cv2.FileNode, name: str, source: str) -> object:
 
 
 def _cv_reason(err: BaseException) -> str:
-    reason = getattr(err, "err", None)
-    text = str(reason) if reason else str(err)
-    return " ".join(text.split())
+    """cv2.error's own words; for parse errors OpenCV puts them, as "(line): text", in ``func``."""
+    reason = str(getattr(err, "err", "") or err)
+    func = str(getattr(err, "func", ""))
+    if getattr(err, "code", None) == cv2.Error.StsParseError and func.startswith("("):
+        line, _, text = func[1:].partition("): ")
+        reason = f"line {line}: {text}" if line.isdigit() else func
+    return " ".join(reason.split())

@@ -115,7 +115,8 @@ class RobotProfile:
                 msg = f"robot profile: {name} must be a positive number of metres, got {value}"
                 raise CalibrationError(msg)
         if not -math.pi / 2 < self.floor_tilt_rad < math.pi / 2:
-            msg = f"robot profile: floor tilt must lie within (-90, 90) degrees, got {math.degrees(self.floor_tilt_rad):.1f}"
+            tilt_deg = math.degrees(self.floor_tilt_rad)
+            msg = f"robot profile: floor tilt must lie within (-90, 90) degrees, got {tilt_deg:.1f}"
             raise CalibrationError(msg)
         if not self.pan_angles_rad:
             msg = "robot profile: pan_angles_deg must list at least one angle"

@@ -4,18 +4,12 @@ Pure: the functions here take already-parsed values (YAML/TOML mappings, OpenCV 
 return :class:`CameraCalibration` / :class:`RobotProfile`; reading and writing files is
 ``imgnav.adapters.config_files``'s job. ``source`` names the file and appears in every message.
 
-Formats:
-    ROS camera_info YAML (``camera_calibration_parsers``): the keys of :data:`ROS_KEYS`; unknown
-    keys are errors. ``image_width``, ``image_height``, ``camera_matrix`` and
-    ``distortion_coefficients`` are required; ``distortion_model`` defaults to ``plumb_bob`` (as
-    ROS assumes); ``camera_name`` becomes ``frame_id`` (default ``camera_optical``);
-    ``rectification_matrix`` (3x3) and ``projection_matrix`` (3x4) are checked, then dropped.
-    OpenCV FileStorage: the keys of :data:`OPENCV_KEY_ALIASES` (first name canonical, as
-    OpenCV's calibration sample writes it); other keys are ignored, because the sample also
-    writes board sizes, flags, reprojection errors and extrinsics. ``fisheye_model: 1`` or a
-    ``distortion_model`` string picks the model; otherwise the coefficient count does.
-    Robot profile TOML: the keys of :data:`PROFILE_KEYS`; angles in degrees, converted to radians
-    here; missing keys take the :class:`RobotProfile` defaults; ``name`` is checked, then ignored.
+Formats (decisions documented on each function):
+    ROS camera_info YAML: keys :data:`ROS_KEYS`, unknown keys are errors, ``camera_name`` is
+    the ``frame_id``. OpenCV FileStorage: keys :data:`OPENCV_KEY_ALIASES` plus optional
+    ``distortion_model``, ``fisheye_model`` and ``camera_name``; other keys are ignored (OpenCV's
+    calibration sample also writes board sizes, flags, reprojection errors, extrinsics).
+    Robot profile TOML: keys :data:`PROFILE_KEYS`, degrees converted to radians here.
 """
 
 from __future__ import annotations
@@ -46,19 +40,11 @@ OPENCV_KEY_ALIASES: Mapping[str, tuple[str, ...]] = {
     "distortion_coefficients": ("distortion_coefficients", "D", "distCoeffs", "dist_coeffs"),
     "image_width": ("image_width", "width"),
     "image_height": ("image_height", "height"),
-    "camera_name": ("camera_name",),
-    "distortion_model": ("distortion_model",),
-    "fisheye_model": ("fisheye_model",),
 }
 
 PROFILE_KEYS = (
-    "name",
-    "camera_height_m",
-    "floor_tilt_deg",
-    "pan_angles_deg",
-    "robot_width_m",
-    "wheel_base_m",
-)
+    "name", "camera_height_m", "floor_tilt_deg", "pan_angles_deg", "robot_width_m", "wheel_base_m",
+)  # fmt: skip
 
 _MODEL_NAMES: Mapping[str, DistortionModel] = {
     "plumb_bob": DistortionModel.PLUMB_BOB,
@@ -74,11 +60,9 @@ _COEFFICIENT_COUNTS: Mapping[DistortionModel, tuple[int, ...]] = {
     DistortionModel.RATIONAL_POLYNOMIAL: (8, 12, 14),
     DistortionModel.EQUIDISTANT: (4,),
 }
-_MODEL_FROM_COUNT: Mapping[int, DistortionModel] = {0: DistortionModel.NONE} | {
-    n: m
-    for m in (DistortionModel.PLUMB_BOB, DistortionModel.RATIONAL_POLYNOMIAL)
-    for n in _COEFFICIENT_COUNTS[m]
-}  # 4 coefficients are plumb_bob unless the file says fisheye
+_PINHOLE_MODELS = (DistortionModel.PLUMB_BOB, DistortionModel.RATIONAL_POLYNOMIAL)
+# 4 coefficients are plumb_bob unless the file says fisheye.
+_MODEL_FROM_COUNT = {0: DistortionModel.NONE} | {n: m for m in _PINHOLE_MODELS for n in _COEFFICIENT_COUNTS[m]}
 
 
 def calibration_from_ros_dict(data: Mapping[str, object], source: str) -> CameraCalibration:
@@ -117,12 +101,7 @@ def calibration_from_ros_dict(data: Mapping[str, object], source: str) -> Camera
 
 
 def calibration_from_opencv(
-    K: ArrayLike,
-    D: ArrayLike,
-    width: int,
-    height: int,
-    source: str,
-    model: DistortionModel | None = None,
+    K: ArrayLike, D: ArrayLike, width: int, height: int, source: str, model: DistortionModel | None = None
 ) -> CameraCalibration:
     """Build a calibration from OpenCV's camera matrix and distortion vector.
 
@@ -136,10 +115,10 @@ def calibration_from_opencv(
             ``DistortionModel.EQUIDISTANT``, since 4 coefficients are ambiguous.
 
     Returns:
-        The calibration with ``frame_id`` ``camera_optical``.
+        The calibration, ``frame_id`` ``camera_optical``.
 
     Raises:
-        CalibrationError: K is not 3x3 or not a camera matrix, or N does not fit the model.
+        CalibrationError: K is not a 3x3 camera matrix, or N does not fit the model.
     """
     K_arr = np.asarray(K, dtype=np.float64)
     if K_arr.shape != (3, 3):
@@ -148,8 +127,7 @@ def calibration_from_opencv(
     coefficients = np.asarray(D, dtype=np.float64).ravel()
     if model is None:
         if coefficients.size not in _MODEL_FROM_COUNT:
-            n = coefficients.size
-            msg = f"{source}: {n} distortion coefficients fit no OpenCV model; expected 4, 5, 8, 12 or 14"
+            msg = f"{source}: {coefficients.size} distortion coefficients fit no OpenCV model (4, 5, 8, 12, 14)"
             raise CalibrationError(msg)
         model = _MODEL_FROM_COUNT[coefficients.size]
     _check_camera_matrix(K_arr, "camera matrix", source)
@@ -171,35 +149,31 @@ def calibration_from_opencv_dict(data: Mapping[str, object], source: str) -> Cam
         The calibration; ``frame_id`` from ``camera_name`` if present.
 
     Raises:
-        CalibrationError: a field is missing, given twice under two names, or wrong.
+        CalibrationError: a field is missing, given under two names, or wrong.
     """
     fields: dict[str, object] = {}
     for field, aliases in OPENCV_KEY_ALIASES.items():
         present = [name for name in aliases if name in data]
-        if len(present) > 1:
-            msg = f"{source}: {' and '.join(present)} both give the {field}; keep one"
+        if len(present) != 1:
+            problem = f"{' and '.join(present)} both give the {field}" if present else f"no {field} found"
+            msg = f"{source}: {problem}; expected exactly one of {', '.join(aliases)}"
             raise CalibrationError(msg)
-        if present:
-            fields[field] = data[present[0]]
-    for field in ("camera_matrix", "distortion_coefficients", "image_width", "image_height"):
-        if field not in fields:
-            msg = f"{source}: no {field} found; expected one of {', '.join(OPENCV_KEY_ALIASES[field])}"
-            raise CalibrationError(msg)
+        fields[field] = data[present[0]]
     K, D = fields["camera_matrix"], fields["distortion_coefficients"]
-    if not (isinstance(K, np.ndarray) and isinstance(D, np.ndarray)):
-        got = f"{_describe(K)}, {_describe(D)}"
-        msg = f"{source}: camera_matrix and distortion_coefficients must be !!opencv-matrix, got {got}"
-        raise CalibrationError(msg)
+    for field, value in (("camera_matrix", K), ("distortion_coefficients", D)):
+        if not isinstance(value, np.ndarray):
+            msg = f"{source}: '{field}' must be an !!opencv-matrix, got {_describe(value)}"
+            raise CalibrationError(msg)
     model: DistortionModel | None = None
-    if "distortion_model" in fields:
-        model = _model_from_name(_str_value(fields["distortion_model"], "distortion_model", source), source)
-    elif fields.get("fisheye_model") not in (None, 0):
+    if "distortion_model" in data:
+        model = _model_from_name(_str_value(data["distortion_model"], "distortion_model", source), source)
+    elif data.get("fisheye_model") not in (None, 0):
         model = DistortionModel.EQUIDISTANT
     width = _int_value(fields["image_width"], "image_width", source)
     height = _int_value(fields["image_height"], "image_height", source)
-    calib = calibration_from_opencv(K, D, width, height, source, model)
-    if "camera_name" in fields:
-        return dataclasses.replace(calib, frame_id=_str_value(fields["camera_name"], "camera_name", source))
+    calib = calibration_from_opencv(np.asarray(K), np.asarray(D), width, height, source, model)
+    if "camera_name" in data:
+        return dataclasses.replace(calib, frame_id=_str_value(data["camera_name"], "camera_name", source))
     return calib
 
 
@@ -248,34 +222,27 @@ def robot_profile_from_dict(data: Mapping[str, object], source: str) -> RobotPro
         CalibrationError: a key is unknown, a value has the wrong type or is out of range.
     """
     _reject_unknown(data, PROFILE_KEYS, source)
-    defaults = RobotProfile()
     if "name" in data:
         _str_value(data["name"], "name", source)
-
-    def metres(key: str, default: float) -> float:
-        return _float_value(data[key], key, source) if key in data else default
-
-    tilt_rad = defaults.floor_tilt_rad
-    if "floor_tilt_deg" in data:
-        tilt_rad = math.radians(_float_value(data["floor_tilt_deg"], "floor_tilt_deg", source))
+    scalar_keys = ("camera_height_m", "floor_tilt_deg", "robot_width_m", "wheel_base_m")
+    numbers = {key: _float_value(data[key], key, source) for key in scalar_keys if key in data}
+    defaults = RobotProfile()
     pan_rad = defaults.pan_angles_rad
     if "pan_angles_deg" in data:
         angles = data["pan_angles_deg"]
         if not isinstance(angles, list | tuple):
             msg = f"{source}: 'pan_angles_deg' must be a list of numbers, got {_describe(angles)}"
             raise CalibrationError(msg)
-        pan_rad = tuple(
-            math.radians(_float_value(a, f"pan_angles_deg[{i}]", source)) for i, a in enumerate(angles)
-        )
-    height_m = metres("camera_height_m", defaults.camera_height_m)
-    width_m = metres("robot_width_m", defaults.robot_width_m)
-    base_m = metres("wheel_base_m", defaults.wheel_base_m)
+        pan_rad = tuple(math.radians(_float_value(a, f"pan_angles_deg[{i}]", source)) for i, a in enumerate(angles))
+    tilt_deg = numbers.get("floor_tilt_deg")
+    tilt_rad = defaults.floor_tilt_rad if tilt_deg is None else math.radians(tilt_deg)
+    height_m = numbers.get("camera_height_m", defaults.camera_height_m)
+    width_m = numbers.get("robot_width_m", defaults.robot_width_m)
+    base_m = numbers.get("wheel_base_m", defaults.wheel_base_m)
     return _with_source(source, lambda: RobotProfile(height_m, tilt_rad, pan_rad, width_m, base_m))
 
 
-def _reject_unknown(
-    data: Mapping[str, object], allowed: Collection[str], source: str, prefix: str = ""
-) -> None:
+def _reject_unknown(data: Mapping[str, object], allowed: Collection[str], source: str, prefix: str = "") -> None:
     for key in data:
         if key not in allowed:
             close = difflib.get_close_matches(str(key), allowed, n=1)
@@ -285,17 +252,14 @@ def _reject_unknown(
 
 
 def _describe(value: object) -> str:
-    text = repr(value)
-    return f"{type(value).__name__} {text if len(text) <= 40 else text[:37] + '...'}"
+    return f"{type(value).__name__} {value!r:.40}"
 
 
 def _int_value(value: object, key: str, source: str) -> int:
-    if isinstance(value, np.integer):
-        value = int(value)
-    if isinstance(value, bool) or not isinstance(value, int):
+    if isinstance(value, bool) or not isinstance(value, int | np.integer):
         msg = f"{source}: '{key}' must be an integer, got {_describe(value)}"
         raise CalibrationError(msg)
-    return value
+    return int(value)
 
 
 def _float_value(value: object, key: str, source: str) -> float:
@@ -334,10 +298,8 @@ def _ros_matrix(
         msg = f"{source}: '{key}.data' must be a flat list of numbers, got {_describe(values)}"
         raise CalibrationError(msg)
     if rows < 0 or cols < 0 or rows * cols != len(values):
-        msg = (
-            f"{source}: '{key}' has rows*cols = {rows}*{cols} = {rows * cols} but {len(values)} data values;"
-            " fix rows/cols or the data"
-        )
+        got = f"rows*cols = {rows}*{cols} = {rows * cols} but {len(values)} data values"
+        msg = f"{source}: '{key}' has {got}; fix rows/cols or the data"
         raise CalibrationError(msg)
     if shape is not None and (rows, cols) != shape:
         msg = f"{source}: '{key}' must be {shape[0]}x{shape[1]}, got {rows}x{cols}"
@@ -360,23 +322,20 @@ def _model_from_name(name: str, source: str) -> DistortionModel:
     return model
 
 
-def _checked_coefficients(
-    coefficients: NDArray[np.float64], model: DistortionModel, source: str
-) -> NDArray[np.float64]:
-    if not np.all(np.isfinite(coefficients)):
-        msg = f"{source}: distortion coefficients must be finite, got {coefficients.tolist()}"
+def _checked_coefficients(coeffs: NDArray[np.float64], model: DistortionModel, source: str) -> NDArray[np.float64]:
+    if not np.all(np.isfinite(coeffs)):
+        msg = f"{source}: distortion coefficients must be finite, got {coeffs.tolist()}"
         raise CalibrationError(msg)
     if model is DistortionModel.NONE:
-        if np.any(coefficients != 0.0):
+        if np.any(coeffs != 0.0):
             msg = f"{source}: distortion model 'none' with non-zero coefficients; name the lens model"
             raise CalibrationError(msg)
         return np.zeros(0)
-    counts = _COEFFICIENT_COUNTS[model]
-    if coefficients.size not in counts:
-        expected = " or ".join(str(c) for c in counts)
-        msg = f"{source}: {model} takes {expected} distortion coefficients, got {coefficients.size}"
+    if coeffs.size not in _COEFFICIENT_COUNTS[model]:
+        expected = " or ".join(str(c) for c in _COEFFICIENT_COUNTS[model])
+        msg = f"{source}: {model} takes {expected} distortion coefficients, got {coeffs.size}"
         raise CalibrationError(msg)
-    return coefficients.copy()
+    return coeffs.copy()
 
 
 def _check_camera_matrix(K: NDArray[np.float64], key: str, source: str) -> None:

@@ -53,11 +53,13 @@ class DamageReport:
             )
         for offset, reason in self.bad_chunks:
             parts.append(f"corrupt chunk at byte {offset} ({reason})")
-        if self.messages_lost is None:
-            parts.append(f"{self.messages_read} messages readable, number lost unknown")
+        if self.lost_is_exact:
+            parts.append(f"{self.messages_read} messages readable, {self.messages_lost} lost")
         else:
-            bound = "" if self.lost_is_exact else "at least "
-            parts.append(f"{self.messages_read} messages readable, {bound}{self.messages_lost} lost")
+            parts.append(
+                f"{self.messages_read} messages readable, at least {self.messages_lost or 0} lost "
+                "(the exact number went with the file's cut-off summary)"
+            )
         return "; ".join(parts)
 
 

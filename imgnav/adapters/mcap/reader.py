@@ -7,8 +7,6 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
-
-
 from imgnav.adapters.mcap import messages, topics
 from imgnav.adapters.mcap.decoding import ChannelDecoders
 from imgnav.adapters.mcap.scan import McapScan, ScanState

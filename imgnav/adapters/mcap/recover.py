@@ -54,7 +54,7 @@ def recover_session(broken: Path, fixed: Path) -> tuple[int, DamageReport | None
         writer.finish()
         f.flush()
         os.fsync(f.fileno())
-    os.replace(partial, fixed)
+    partial.replace(fixed)
     return written, scan.state.damage()
 
 

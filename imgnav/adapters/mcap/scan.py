@@ -98,11 +98,10 @@ def _messages_in_prefix(compression: str, data: bytes) -> int:
     except zstandard.ZstdError:
         return 0
     count, pos = 0, 0
-    while pos + 9 <= len(data):
+    while pos + 9 <= len(data):  # a record whose head is readable existed, even if its body was cut
         opcode, length = _RECORD_HEAD.unpack_from(data, pos)
         pos += 9 + length
-        if pos <= len(data) and opcode == Opcode.MESSAGE:
-            count += 1
+        count += opcode == Opcode.MESSAGE
     return count
 
 

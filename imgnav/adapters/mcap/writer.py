@@ -136,7 +136,7 @@ class SessionWriter:
         self._file.flush()
         os.fsync(self._file.fileno())
         self._file.close()
-        os.replace(self.partial_path, self.path)
+        self.partial_path.replace(self.path)
         return self.path
 
     def abort(self) -> None:

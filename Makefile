@@ -1,0 +1,51 @@
+# imgnav: `make demo` runs the main job on a sample run, `make test` runs every check.
+# Both create the virtual environment (.venv) themselves when it is missing.
+
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed-stamp
+SAMPLE := sample_runs/synthetic-corridor.mcap
+export PYTHONHASHSEED := 0
+# one thread pool per process: OpenBLAS/OpenMP pools fight on small machines
+export OMP_NUM_THREADS := 1
+export OPENBLAS_NUM_THREADS := 1
+
+.PHONY: install test lint typecheck contracts pytest demo bench sample-runs clean
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[dev]'
+	touch $(STAMP)
+
+install: $(STAMP)
+
+lint: $(STAMP)
+	$(BIN)/ruff check imgnav cli tests benchmarks sample_runs
+
+typecheck: $(STAMP)
+	$(BIN)/mypy
+
+contracts: $(STAMP)
+	$(BIN)/lint-imports
+
+pytest: $(STAMP)
+	$(BIN)/pytest
+
+test: lint typecheck contracts pytest
+
+$(SAMPLE): $(STAMP) sample_runs/make_sample_runs.py
+	$(BIN)/python sample_runs/make_sample_runs.py
+
+sample-runs: $(STAMP)
+	$(BIN)/python sample_runs/make_sample_runs.py
+
+demo: $(SAMPLE)
+	$(BIN)/imgnav session info $(SAMPLE)
+
+bench: $(STAMP)
+	$(BIN)/python benchmarks/run.py
+
+clean:
+	rm -rf $(VENV) build *.egg-info .mypy_cache .ruff_cache .pytest_cache

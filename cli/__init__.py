@@ -1,0 +1,1 @@
+"""The ``imgnav`` command line (installed as the ``imgnav_cli`` package)."""

@@ -1,0 +1,71 @@
+"""The ``imgnav`` entry point: sub-command groups, --debug, and error -> exit code mapping.
+
+Exit codes: 0 ok; 1 bad input (one line on stderr); 2 usage; 3 partial data (the job finished
+but data was lost or damaged); 70 a bug (traceback with --debug); 130 interrupted.
+"""
+
+from __future__ import annotations
+
+import sys
+import traceback
+from typing import Annotated
+
+import typer
+
+from imgnav import __version__
+from imgnav.errors import ExitCode, ImgnavError
+
+from .render import err
+from .session import app as session_app
+
+app = typer.Typer(
+    name="imgnav",
+    help="Image-based robot navigation: segment, horizons, graph, localise, plan and drive.",
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    add_completion=False,
+)
+app.add_typer(session_app, name="session")
+
+
+def _version(value: bool) -> None:
+    if value:
+        print(f"imgnav {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    debug: Annotated[bool, typer.Option("--debug", help="Show tracebacks of unexpected errors.")] = False,
+    version: Annotated[
+        bool, typer.Option("--version", callback=_version, is_eager=True, help="Print the version and exit.")
+    ] = False,
+) -> None:
+    """imgnav: free space, maps, localisation and homing from one pan-tilt camera and odometry."""
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Run the CLI; every ImgnavError becomes one stderr line and its exit code."""
+    args = sys.argv[1:] if argv is None else argv
+    debug = "--debug" in args
+    try:
+        app(args=args, prog_name="imgnav")
+    except ImgnavError as error:
+        if debug:
+            traceback.print_exc()
+        err.print(f"[bold red]error:[/] {error}", markup=True, highlight=False)
+        sys.exit(int(error.exit_code))
+    except KeyboardInterrupt:
+        err.print("interrupted")
+        sys.exit(int(ExitCode.INTERRUPTED))
+    except Exception as error:  # noqa: BLE001 - anything else is a bug: say so, one line or a traceback
+        if debug:
+            traceback.print_exc()
+        else:
+            name = type(error).__name__
+            err.print(f"[bold red]internal error:[/] {name}: {error} (a bug: rerun with --debug for a traceback)")
+        sys.exit(int(ExitCode.BUG))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,16 @@
+"""Option types shared by several commands."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+JsonFlag = Annotated[bool, typer.Option("--json", help="Print the result as JSON on stdout.")]
+McapPath = Annotated[Path, typer.Argument(help="An MCAP session (ROS 2 or Foxglove schemas).", show_default=False)]
+OutPath = Annotated[Path, typer.Option("-o", "--output", help="File to write.", show_default=False)]
+ImageTopic = Annotated[str | None, typer.Option("--image-topic", help="Image topic (default: found by type).")]
+CalibTopic = Annotated[str | None, typer.Option("--calib-topic", help="CameraInfo topic (default: by type).")]
+OdomTopic = Annotated[str | None, typer.Option("--odom-topic", help="Odometry topic (default: by type, else /tf).")]
+HeadTopic = Annotated[str | None, typer.Option("--head-topic", help="JointState topic with pan/tilt.")]

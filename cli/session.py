@@ -1,0 +1,90 @@
+"""``imgnav session``: inspect, import and recover MCAP sessions."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from tqdm import tqdm
+
+from imgnav.adapters.mcap import TopicSelection
+from imgnav.api.session import import_session, recover, session_info
+from imgnav.errors import ExitCode
+
+from .options import CalibTopic, HeadTopic, ImageTopic, JsonFlag, McapPath, OdomTopic, OutPath
+from .render import err, print_json, print_session_info
+
+app = typer.Typer(help="Inspect, import and recover MCAP sessions.", no_args_is_help=True)
+
+
+@app.command("info")
+def info_command(
+    path: McapPath,
+    json: JsonFlag = False,
+    image_topic: ImageTopic = None,
+    calib_topic: CalibTopic = None,
+    odom_topic: OdomTopic = None,
+    head_topic: HeadTopic = None,
+) -> None:
+    """Summarise a log: duration, topics with type, count and rate, images, calibration, damage.
+
+    Exits 3 when the file is truncated or corrupt (what is damaged is said on stderr).
+    """
+    selection = TopicSelection(image_topic, calib_topic, odom_topic, head_topic)
+    info = session_info(path, selection)
+    if json:
+        print_json(info)
+    else:
+        print_session_info(info)
+    if info.damage is not None:
+        if json:
+            err.print(f"damaged: {info.damage.describe()}")
+        err.print(f"run 'imgnav session recover {path} -o FIXED.mcap' to salvage the intact chunks")
+        raise typer.Exit(int(ExitCode.PARTIAL))
+
+
+@app.command("import")
+def import_command(
+    folder: Annotated[Path, typer.Argument(help="Folder of images, taken in name order.", show_default=False)],
+    output: OutPath,
+    calib: Annotated[Path | None, typer.Option("--calib", help="ROS camera_info YAML or OpenCV YAML.")] = None,
+    poses: Annotated[
+        Path | None, typer.Option("--poses", help="CSV: frame_id,x_m,y_m,yaw_rad[,stamp_ns,pan_rad,tilt_rad].")
+    ] = None,
+    rate: Annotated[float, typer.Option("--rate", help="Frame rate (Hz) when the CSV gives no stamps.")] = 10.0,
+    json: JsonFlag = False,
+) -> None:
+    """Turn a folder of images into a session; each frame keeps its file stem as frame id."""
+    with tqdm(desc="import", unit="frame", disable=None, leave=False) as bar:
+
+        def progress(done: int, total: int) -> None:
+            bar.total = total
+            bar.update(done - bar.n)
+
+        report = import_session(folder, output, calib, poses, rate, on_progress=progress)
+    if json:
+        print_json(report)
+        return
+    print(f"wrote {report.frames} frames ({report.with_pose} with a pose) to {report.output}")
+    if report.unmatched_pose_rows:
+        rows = report.unmatched_pose_rows
+        err.print(f"warning: {len(rows)} pose rows name no image, e.g. '{rows[0]}'")
+
+
+@app.command("recover")
+def recover_command(broken: McapPath, output: OutPath, json: JsonFlag = False) -> None:
+    """Salvage every message of every intact chunk of a truncated or corrupt file.
+
+    Rebuilds the index and summary. Exits 3 when any message was lost.
+    """
+    report = recover(broken, output)
+    if json:
+        print_json(report)
+    elif report.damage is None:
+        print(f"{broken} is intact; copied {report.messages_written} messages to {report.output}")
+    else:
+        print(f"recovered {report.messages_written} messages to {report.output}")
+        err.print(f"damage: {report.damage.describe()}")
+    if report.anything_lost:
+        raise typer.Exit(int(ExitCode.PARTIAL))

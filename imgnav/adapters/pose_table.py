@@ -1,0 +1,76 @@
+"""The per-frame pose table that ``session import --poses`` reads (CSV with a header row).
+
+Columns: ``frame_id, x_m, y_m, yaw_rad`` are required; ``stamp_ns, pan_rad, tilt_rad`` optional.
+``frame_id`` is the image file's stem. Any other column is an error naming it.
+"""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass
+from pathlib import Path
+
+from imgnav.errors import InputError
+from imgnav.session import HeadAngles, Pose2D
+
+REQUIRED = ("frame_id", "x_m", "y_m", "yaw_rad")
+OPTIONAL = ("stamp_ns", "pan_rad", "tilt_rad")
+
+
+@dataclass(frozen=True, slots=True)
+class PoseRow:
+    """One row of the table."""
+
+    pose: Pose2D
+    stamp_ns: int | None
+    head: HeadAngles | None
+
+
+def _number(path: Path, line: int, column: str, text: str | None) -> float:
+    try:
+        return float(text) if text is not None else float("nan")
+    except ValueError as err:
+        msg = f"{path}:{line}: column '{column}' is not a number: {text!r}"
+        raise InputError(msg) from err
+
+
+def _integer(path: Path, line: int, column: str, text: str) -> int:
+    try:
+        return int(text)
+    except ValueError as err:
+        msg = f"{path}:{line}: column '{column}' is not an integer: {text!r}"
+        raise InputError(msg) from err
+
+
+def read_pose_table(path: Path) -> dict[str, PoseRow]:
+    """Rows keyed by frame id; raises InputError naming the file, line and column at fault."""
+    path = Path(path)
+    try:
+        with open(path, newline="") as f:
+            reader = csv.DictReader(f)
+            columns = [c.strip() for c in (reader.fieldnames or [])]
+            missing = [c for c in REQUIRED if c not in columns]
+            unknown = [c for c in columns if c not in REQUIRED + OPTIONAL]
+            if missing or unknown:
+                bad = missing or unknown
+                what = f"{'missing' if missing else 'unknown'} column(s) {', '.join(bad)}"
+                msg = f"{path}: {what}; expected {', '.join(REQUIRED)} and optionally {', '.join(OPTIONAL)}"
+                raise InputError(msg)
+            rows: dict[str, PoseRow] = {}
+            for line, raw in enumerate(reader, start=2):
+                row = {k.strip(): (v.strip() if isinstance(v, str) else v) for k, v in raw.items() if k}
+                name = str(row["frame_id"])
+                if name in rows:
+                    msg = f"{path}:{line}: frame_id '{name}' appears twice"
+                    raise InputError(msg)
+                x, y, yaw = (_number(path, line, c, row[c]) for c in ("x_m", "y_m", "yaw_rad"))
+                stamp = _integer(path, line, "stamp_ns", str(row["stamp_ns"])) if row.get("stamp_ns") else None
+                head = None
+                if row.get("pan_rad") and row.get("tilt_rad"):
+                    pan = _number(path, line, "pan_rad", row["pan_rad"])
+                    head = HeadAngles(pan, _number(path, line, "tilt_rad", row["tilt_rad"]))
+                rows[name] = PoseRow(Pose2D(x, y, yaw), stamp, head)
+            return rows
+    except OSError as err:
+        msg = f"{path}: {err.strerror}; pass --poses with a CSV of {', '.join(REQUIRED)}"
+        raise InputError(msg) from err

@@ -1,0 +1,56 @@
+"""Generated test data: small sessions with known content (no committed binaries)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from imgnav.adapters.mcap import ImageFormat, SessionWriter
+from imgnav.session import CameraCalibration, Frame, GroundTruth, HeadAngles, Pose2D
+
+SHARED_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
+
+
+def make_frames(n: int = 12, width: int = 64, height: int = 48, seed: int = 0) -> list[Frame]:
+    """Textured frames along a known trajectory, with calibration, head angles and truth."""
+    rng = np.random.default_rng(seed)
+    calib = CameraCalibration(
+        width,
+        height,
+        np.array([[60.0, 0.0, 31.5], [0.0, 61.0, 23.5], [0.0, 0.0, 1.0]]),
+        np.array([-0.1, 0.01, 0.001, -0.002, 0.0]),
+    )
+    frames = []
+    for i in range(n):
+        image = rng.integers(0, 256, (height, width, 3), dtype=np.uint8)
+        odom = Pose2D(0.1 * i, 0.02 * i, math.remainder(0.3 * i, 2 * math.pi))
+        frames.append(
+            Frame(
+                frame_id=f"img_{i:04d}",
+                stamp_ns=1_700_000_000_000_000_000 + i * 100_000_000,
+                image=image,
+                calibration=calib,
+                head=HeadAngles(math.radians(-90 + 45 * (i % 5)), math.radians(30.0 if i % 2 else 0.0)),
+                odom=odom,
+                truth=GroundTruth(pose=Pose2D(odom.x_m + 0.01, odom.y_m, odom.yaw_rad)),
+            )
+        )
+    return frames
+
+
+def write_session(path: Path, frames: list[Frame], chunk_size_bytes: int = 1024 * 1024) -> Path:
+    with SessionWriter(path, image_format=ImageFormat.PNG, chunk_size_bytes=chunk_size_bytes) as writer:
+        for frame in frames:
+            writer.write_frame(frame)
+    return path
+
+
+def shared(*parts: str) -> Path:
+    """A path under ../shared/data; the test skips when it is absent (a user's fresh clone)."""
+    path = SHARED_DATA.joinpath(*parts)
+    if not path.exists():
+        pytest.skip(f"{path} not present")
+    return path
