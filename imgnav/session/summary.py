@@ -42,7 +42,8 @@ class DamageReport:
 
     @property
     def anything_lost(self) -> bool:
-        return self.truncated or bool(self.bad_chunks) or bool(self.messages_lost)
+        """True unless the file proves that no message is missing (e.g. only its summary was cut)."""
+        return not self.lost_is_exact or bool(self.messages_lost)
 
     def describe(self) -> str:
         """One line saying what is damaged."""

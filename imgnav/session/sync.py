@@ -41,6 +41,8 @@ def nearest_within(
         raise ValueError(msg)
     right = np.clip(np.searchsorted(stamps, query, side="left"), 0, stamps.size - 1)
     left = np.clip(right - 1, 0, stamps.size - 1)
+    # among equal stamps the first is the earlier sample
+    left = np.searchsorted(stamps, stamps[left], side="left")
     d_left = np.abs(query - stamps[left])
     d_right = np.abs(stamps[right] - query)
     best = np.where(d_left <= d_right, left, right)
@@ -58,5 +60,8 @@ def latest_at_or_before(query_ns: NDArray[np.int64], stamps_ns: NDArray[np.int64
     stamps = _as_stamps("stamps_ns", stamps_ns)
     if stamps.size == 0:
         return np.full(query.shape, -1, dtype=np.intp)
+    if np.any(np.diff(stamps) < 0):
+        msg = "stamps_ns must be sorted ascending"
+        raise ValueError(msg)
     idx = np.searchsorted(stamps, query, side="right") - 1
     return np.clip(idx, 0, stamps.size - 1).astype(np.intp)
