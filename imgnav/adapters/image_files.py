@@ -53,7 +53,8 @@ def read_image(path: Path) -> ImageFile:
     except OSError as err:
         msg = f"{path}: {err.strerror}"
         raise InputError(msg) from err
-    image = cv2.imdecode(np.frombuffer(data, dtype=np.uint8), cv2.IMREAD_COLOR)
+    # cv2.imdecode asserts on an empty buffer instead of returning None
+    image = cv2.imdecode(np.frombuffer(data, dtype=np.uint8), cv2.IMREAD_COLOR) if data else None
     if image is None:
         msg = f"{path}: not a readable image (corrupt or unsupported format)"
         raise InputError(msg)
@@ -65,7 +66,11 @@ def write_image(path: Path, image: NDArray[np.uint8]) -> Path:
     """Write an image (format from the suffix); raises InputError when it cannot."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    if not cv2.imwrite(str(path), image):
-        msg = f"cannot write image {path}; check the folder and the suffix"
+    msg = f"cannot write image {path}; check the folder and the suffix"
+    try:
+        written = cv2.imwrite(str(path), image)
+    except cv2.error as err:  # raised, not returned, for an unknown suffix
+        raise InputError(msg) from err
+    if not written:
         raise InputError(msg)
     return path

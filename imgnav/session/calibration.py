@@ -85,6 +85,9 @@ class CameraCalibration:
     @staticmethod
     def from_fov(width_px: int, height_px: int, hfov_rad: float) -> CameraCalibration:
         """An ideal pinhole with square pixels and the principal point at the image centre."""
+        if not 0.0 < hfov_rad < math.pi:
+            msg = f"horizontal field of view must lie within (0, 180) degrees, got {math.degrees(hfov_rad):.1f}"
+            raise CalibrationError(msg)
         f = (width_px / 2.0) / math.tan(hfov_rad / 2.0)
         K = np.array([[f, 0.0, (width_px - 1) / 2.0], [0.0, f, (height_px - 1) / 2.0], [0.0, 0.0, 1.0]])
         return CameraCalibration(width_px, height_px, K, np.zeros(0), DistortionModel.NONE)
