@@ -27,8 +27,11 @@ class PoseRow:
 
 
 def _number(path: Path, line: int, column: str, text: str | None) -> float:
+    if text is None:  # csv.DictReader's value for the columns of a short row
+        msg = f"{path}:{line}: column '{column}' is missing (the row has too few fields)"
+        raise InputError(msg)
     try:
-        return float(text) if text is not None else float("nan")
+        return float(text)
     except ValueError as err:
         msg = f"{path}:{line}: column '{column}' is not a number: {text!r}"
         raise InputError(msg) from err
@@ -54,10 +57,11 @@ def read_pose_table(path: Path) -> dict[str, PoseRow]:
             if missing or unknown:
                 bad = missing or unknown
                 what = f"{'missing' if missing else 'unknown'} column(s) {', '.join(bad)}"
-                msg = f"{path}: {what}; expected {', '.join(REQUIRED)} and optionally {', '.join(OPTIONAL)}"
+                msg = f"{path}:1: {what}; expected {', '.join(REQUIRED)} and optionally {', '.join(OPTIONAL)}"
                 raise InputError(msg)
             rows: dict[str, PoseRow] = {}
-            for line, raw in enumerate(reader, start=2):
+            for raw in reader:
+                line = reader.line_num  # the file's line, though DictReader skips blank lines
                 row = {k.strip(): (v.strip() if isinstance(v, str) else v) for k, v in raw.items() if k}
                 name = str(row["frame_id"])
                 if name in rows:
