@@ -27,9 +27,9 @@ from imgnav.session.calibration import CameraCalibration, RobotProfile
 from imgnav.session.calibration_schema import (
     calibration_from_opencv_dict,
     calibration_from_ros_dict,
-    robot_profile_from_dict,
     ros_dict_from_calibration,
 )
+from imgnav.session.robot_schema import robot_profile_from_dict
 
 _CALIB_HINT = "pass --calib with a ROS camera_info YAML or an OpenCV calibration file"
 _PROFILE_HINT = "pass --robot with a robot profile TOML"

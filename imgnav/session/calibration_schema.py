@@ -1,7 +1,7 @@
 """Camera calibrations and robot profiles from the values their config files parse to, and back.
 
 Pure: the functions here take already-parsed values (YAML/TOML mappings, OpenCV matrices) and
-return :class:`CameraCalibration` / :class:`RobotProfile`; reading and writing files is
+return :class:`CameraCalibration`; reading and writing files is
 ``imgnav.adapters.config_files``'s job. ``source`` names the file and appears in every message.
 
 Formats (decisions documented on each function):
@@ -9,22 +9,21 @@ Formats (decisions documented on each function):
     the ``frame_id``. OpenCV FileStorage: keys :data:`OPENCV_KEY_ALIASES` plus optional
     ``distortion_model``, ``fisheye_model`` and ``camera_name``; other keys are ignored (OpenCV's
     calibration sample also writes board sizes, flags, reprojection errors, extrinsics).
-    Robot profile TOML: keys :data:`PROFILE_KEYS`, degrees converted to radians here.
+    Robot profiles: :mod:`imgnav.session.robot_schema`.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import difflib
-import math
-from collections.abc import Callable, Collection, Mapping
+from collections.abc import Mapping
 from typing import TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from imgnav.errors import CalibrationError
-from imgnav.session.calibration import CameraCalibration, DistortionModel, RobotProfile
+from imgnav.session.calibration import CameraCalibration, DistortionModel
+from imgnav.session.config_values import describe, float_value, int_value, reject_unknown, str_value, with_source
 
 _T = TypeVar("_T")
 
@@ -41,10 +40,6 @@ OPENCV_KEY_ALIASES: Mapping[str, tuple[str, ...]] = {
     "image_width": ("image_width", "width"),
     "image_height": ("image_height", "height"),
 }
-
-PROFILE_KEYS = (
-    "name", "camera_height_m", "floor_tilt_deg", "pan_angles_deg", "robot_width_m", "wheel_base_m",
-)  # fmt: skip
 
 _MODEL_NAMES: Mapping[str, DistortionModel] = {
     "plumb_bob": DistortionModel.PLUMB_BOB,
@@ -80,24 +75,24 @@ def calibration_from_ros_dict(data: Mapping[str, object], source: str) -> Camera
         CalibrationError: a key is unknown, missing or of the wrong type, a matrix's
             ``rows * cols`` disagrees with its data, or the distortion model or count is wrong.
     """
-    _reject_unknown(data, ROS_KEYS, source)
+    reject_unknown(data, ROS_KEYS, source)
     for key in _ROS_REQUIRED:
         if key not in data:
             msg = f"{source}: missing key '{key}'; a ROS camera_info YAML needs {', '.join(_ROS_REQUIRED)}"
             raise CalibrationError(msg)
-    width = _int_value(data["image_width"], "image_width", source)
-    height = _int_value(data["image_height"], "image_height", source)
+    width = int_value(data["image_width"], "image_width", source)
+    height = int_value(data["image_height"], "image_height", source)
     K = _ros_matrix(data, "camera_matrix", source, (3, 3))
     coefficients = _ros_matrix(data, "distortion_coefficients", source, None).ravel()
     for key, shape in (("rectification_matrix", (3, 3)), ("projection_matrix", (3, 4))):
         if key in data:
             _ros_matrix(data, key, source, shape)
-    model_name = _str_value(data.get("distortion_model", "plumb_bob"), "distortion_model", source)
+    model_name = str_value(data.get("distortion_model", "plumb_bob"), "distortion_model", source)
     model = _model_from_name(model_name, source)
-    frame_id = _str_value(data.get("camera_name", "camera_optical"), "camera_name", source)
+    frame_id = str_value(data.get("camera_name", "camera_optical"), "camera_name", source)
     D = _checked_coefficients(coefficients, model, source)
     _check_camera_matrix(K, "camera_matrix", source)
-    return _with_source(source, lambda: CameraCalibration(width, height, K, D, model, frame_id))
+    return with_source(source, lambda: CameraCalibration(width, height, K, D, model, frame_id))
 
 
 def calibration_from_opencv(
@@ -132,9 +127,9 @@ def calibration_from_opencv(
         model = _MODEL_FROM_COUNT[coefficients.size]
     _check_camera_matrix(K_arr, "camera matrix", source)
     D_arr = _checked_coefficients(coefficients, model, source)
-    w = _int_value(width, "image_width", source)
-    h = _int_value(height, "image_height", source)
-    return _with_source(source, lambda: CameraCalibration(w, h, K_arr, D_arr, model))
+    w = int_value(width, "image_width", source)
+    h = int_value(height, "image_height", source)
+    return with_source(source, lambda: CameraCalibration(w, h, K_arr, D_arr, model))
 
 
 def calibration_from_opencv_dict(data: Mapping[str, object], source: str) -> CameraCalibration:
@@ -162,18 +157,18 @@ def calibration_from_opencv_dict(data: Mapping[str, object], source: str) -> Cam
     K, D = fields["camera_matrix"], fields["distortion_coefficients"]
     for field, value in (("camera_matrix", K), ("distortion_coefficients", D)):
         if not isinstance(value, np.ndarray):
-            msg = f"{source}: '{field}' must be an !!opencv-matrix, got {_describe(value)}"
+            msg = f"{source}: '{field}' must be an !!opencv-matrix, got {describe(value)}"
             raise CalibrationError(msg)
     model: DistortionModel | None = None
     if "distortion_model" in data:
-        model = _model_from_name(_str_value(data["distortion_model"], "distortion_model", source), source)
+        model = _model_from_name(str_value(data["distortion_model"], "distortion_model", source), source)
     elif data.get("fisheye_model") not in (None, 0):
         model = DistortionModel.EQUIDISTANT
-    width = _int_value(fields["image_width"], "image_width", source)
-    height = _int_value(fields["image_height"], "image_height", source)
+    width = int_value(fields["image_width"], "image_width", source)
+    height = int_value(fields["image_height"], "image_height", source)
     calib = calibration_from_opencv(np.asarray(K), np.asarray(D), width, height, source, model)
     if "camera_name" in data:
-        return dataclasses.replace(calib, frame_id=_str_value(data["camera_name"], "camera_name", source))
+        return dataclasses.replace(calib, frame_id=str_value(data["camera_name"], "camera_name", source))
     return calib
 
 
@@ -206,96 +201,23 @@ def ros_dict_from_calibration(calib: CameraCalibration) -> dict[str, object]:
     }
 
 
-def robot_profile_from_dict(data: Mapping[str, object], source: str) -> RobotProfile:
-    """Build a robot profile from a parsed TOML table; degrees become radians here.
-
-    Args:
-        data: keys of :data:`PROFILE_KEYS`: ``camera_height_m``, ``robot_width_m``,
-            ``wheel_base_m`` (m), ``floor_tilt_deg`` (deg, down positive), ``pan_angles_deg``
-            (list, deg, left positive), ``name`` (string, checked and ignored).
-        source: the file name, for messages.
-
-    Returns:
-        The profile; missing keys take the :class:`RobotProfile` defaults.
-
-    Raises:
-        CalibrationError: a key is unknown, a value has the wrong type or is out of range.
-    """
-    _reject_unknown(data, PROFILE_KEYS, source)
-    if "name" in data:
-        _str_value(data["name"], "name", source)
-    scalar_keys = ("camera_height_m", "floor_tilt_deg", "robot_width_m", "wheel_base_m")
-    numbers = {key: _float_value(data[key], key, source) for key in scalar_keys if key in data}
-    defaults = RobotProfile()
-    pan_rad = defaults.pan_angles_rad
-    if "pan_angles_deg" in data:
-        angles = data["pan_angles_deg"]
-        if not isinstance(angles, list | tuple):
-            msg = f"{source}: 'pan_angles_deg' must be a list of numbers, got {_describe(angles)}"
-            raise CalibrationError(msg)
-        pan_rad = tuple(math.radians(_float_value(a, f"pan_angles_deg[{i}]", source)) for i, a in enumerate(angles))
-    tilt_deg = numbers.get("floor_tilt_deg")
-    tilt_rad = defaults.floor_tilt_rad if tilt_deg is None else math.radians(tilt_deg)
-    height_m = numbers.get("camera_height_m", defaults.camera_height_m)
-    width_m = numbers.get("robot_width_m", defaults.robot_width_m)
-    base_m = numbers.get("wheel_base_m", defaults.wheel_base_m)
-    return _with_source(source, lambda: RobotProfile(height_m, tilt_rad, pan_rad, width_m, base_m))
-
-
-def _reject_unknown(data: Mapping[str, object], allowed: Collection[str], source: str, prefix: str = "") -> None:
-    for key in data:
-        if key not in allowed:
-            close = difflib.get_close_matches(str(key), allowed, n=1)
-            hint = f"; did you mean '{close[0]}'?" if close else ""
-            msg = f"{source}: unknown key '{prefix}{key}'; expected one of {', '.join(allowed)}{hint}"
-            raise CalibrationError(msg)
-
-
-def _describe(value: object) -> str:
-    return f"{type(value).__name__} {value!r:.40}"
-
-
-def _int_value(value: object, key: str, source: str) -> int:
-    if isinstance(value, bool) or not isinstance(value, int | np.integer):
-        msg = f"{source}: '{key}' must be an integer, got {_describe(value)}"
-        raise CalibrationError(msg)
-    return int(value)
-
-
-def _float_value(value: object, key: str, source: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
-        msg = f"{source}: '{key}' must be a number, got {_describe(value)}"
-        raise CalibrationError(msg)
-    if not math.isfinite(value):
-        msg = f"{source}: '{key}' must be finite, got {value}"
-        raise CalibrationError(msg)
-    return float(value)
-
-
-def _str_value(value: object, key: str, source: str) -> str:
-    if not isinstance(value, str):
-        msg = f"{source}: '{key}' must be a string, got {_describe(value)}"
-        raise CalibrationError(msg)
-    return value
-
-
 def _ros_matrix(
     data: Mapping[str, object], key: str, source: str, shape: tuple[int, int] | None
 ) -> NDArray[np.float64]:
     node = data[key]
     if not isinstance(node, Mapping):
-        msg = f"{source}: '{key}' must be a mapping with rows, cols and data, got {_describe(node)}"
+        msg = f"{source}: '{key}' must be a mapping with rows, cols and data, got {describe(node)}"
         raise CalibrationError(msg)
-    _reject_unknown(node, _MATRIX_KEYS, source, prefix=f"{key}.")
+    reject_unknown(node, _MATRIX_KEYS, source, prefix=f"{key}.")
     for part in _MATRIX_KEYS:
         if part not in node:
             msg = f"{source}: '{key}' lacks '{part}'; a ROS matrix has rows, cols and data"
             raise CalibrationError(msg)
-    rows = _int_value(node["rows"], f"{key}.rows", source)
-    cols = _int_value(node["cols"], f"{key}.cols", source)
+    rows = int_value(node["rows"], f"{key}.rows", source)
+    cols = int_value(node["cols"], f"{key}.cols", source)
     values = node["data"]
     if not isinstance(values, list | tuple):
-        msg = f"{source}: '{key}.data' must be a flat list of numbers, got {_describe(values)}"
+        msg = f"{source}: '{key}.data' must be a flat list of numbers, got {describe(values)}"
         raise CalibrationError(msg)
     if rows < 0 or cols < 0 or rows * cols != len(values):
         got = f"rows*cols = {rows}*{cols} = {rows * cols} but {len(values)} data values"
@@ -304,7 +226,7 @@ def _ros_matrix(
     if shape is not None and (rows, cols) != shape:
         msg = f"{source}: '{key}' must be {shape[0]}x{shape[1]}, got {rows}x{cols}"
         raise CalibrationError(msg)
-    floats = [_float_value(v, f"{key}.data[{i}]", source) for i, v in enumerate(values)]
+    floats = [float_value(v, f"{key}.data[{i}]", source) for i, v in enumerate(values)]
     return np.array(floats, dtype=np.float64).reshape(rows, cols)
 
 
@@ -342,12 +264,3 @@ def _check_camera_matrix(K: NDArray[np.float64], key: str, source: str) -> None:
     if not np.allclose(K[2], (0.0, 0.0, 1.0)):
         msg = f"{source}: {key} must end in the row 0 0 1, got {K[2].tolist()}; is it transposed?"
         raise CalibrationError(msg)
-
-
-def _with_source(source: str, build: Callable[[], _T]) -> _T:
-    """Run a record constructor, prefixing its validation message with the file name."""
-    try:
-        return build()
-    except CalibrationError as err:
-        msg = f"{source}: {err}"
-        raise CalibrationError(msg) from err

@@ -16,9 +16,9 @@ from imgnav.session.calibration_schema import (
     calibration_from_opencv,
     calibration_from_opencv_dict,
     calibration_from_ros_dict,
-    robot_profile_from_dict,
     ros_dict_from_calibration,
 )
+from imgnav.session.robot_schema import robot_profile_from_dict
 
 K_LIST = [430.2, 0.0, 306.7, 0.0, 430.5, 227.2, 0.0, 0.0, 1.0]
 D_LIST = [-0.3376, 0.1116, -0.0002, -0.0005, 0.0]
