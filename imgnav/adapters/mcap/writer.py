@@ -30,8 +30,18 @@ class ImageFormat(StrEnum):
     JPEG = "jpeg"
 
 
+def bundled_types() -> list[str]:
+    """Message types the writer carries definitions for (``pkg/msg/Name``)."""
+    names = (entry.name for entry in _MSGDEFS.iterdir() if entry.name.endswith(".msg"))
+    return sorted(n.removesuffix(".msg").replace("__", "/msg/") for n in names)
+
+
 def _msgdef(datatype: str) -> str:
-    return (_MSGDEFS / (datatype.replace("/msg/", "__") + ".msg")).read_text()
+    entry = _MSGDEFS / (datatype.replace("/msg/", "__") + ".msg")
+    if "/msg/" not in datatype or not entry.is_file():
+        msg = f"no bundled definition for message type '{datatype}'; available: {', '.join(bundled_types())}"
+        raise SessionError(msg)
+    return entry.read_text()
 
 
 class SessionWriter:
@@ -73,7 +83,15 @@ class SessionWriter:
         self.frames_written = 0
         self._writer.add_metadata("imgnav", {"tool_version": __version__, **(metadata or {})})
 
-    def _write(self, topic: str, datatype: str, message: dict[str, Any], stamp_ns: int) -> None:
+    def write_message(self, topic: str, datatype: str, message: dict[str, Any], stamp_ns: int) -> None:
+        """Append one message of a bundled ROS 2 type (see ``bundled_types()``), given as a dict.
+
+        Results with no standard message use ``foxglove_msgs/msg/SceneUpdate`` (graphs,
+        frontiers); polar range plots are ``sensor_msgs/msg/LaserScan`` on ``/imgnav/...``.
+        """
+        if self._closed:
+            msg = f"{self.path}: writer already closed"
+            raise SessionError(msg)
         schema = self._schemas.get(datatype)
         if schema is None:
             schema = self._writer.register_msgdef(datatype, _msgdef(datatype))
@@ -110,21 +128,25 @@ class SessionWriter:
         t = frame.stamp_ns
         calib = frame.calibration
         if calib is not None and (self._last_calibration is None or not calib.same_as(self._last_calibration)):
-            self._write(topics.CAMERA_INFO_TOPIC, "sensor_msgs/msg/CameraInfo", messages.camera_info_msg(t, calib), t)
+            self.write_message(
+                topics.CAMERA_INFO_TOPIC, "sensor_msgs/msg/CameraInfo", messages.camera_info_msg(t, calib), t
+            )
             self._last_calibration = calib
         if frame.head is not None:
-            self._write(topics.HEAD_TOPIC, "sensor_msgs/msg/JointState", messages.joint_state_msg(t, frame.head), t)
+            self.write_message(
+                topics.HEAD_TOPIC, "sensor_msgs/msg/JointState", messages.joint_state_msg(t, frame.head), t
+            )
         if frame.odom is not None:
-            self._write(topics.ODOM_TOPIC, "nav_msgs/msg/Odometry", messages.odometry_msg(t, frame.odom), t)
-            self._write(topics.TF_TOPIC, "tf2_msgs/msg/TFMessage", messages.tf_msg(t, frame.odom), t)
+            self.write_message(topics.ODOM_TOPIC, "nav_msgs/msg/Odometry", messages.odometry_msg(t, frame.odom), t)
+            self.write_message(topics.TF_TOPIC, "tf2_msgs/msg/TFMessage", messages.tf_msg(t, frame.odom), t)
         if frame.truth is not None and frame.truth.pose is not None:
             msg_gt = messages.pose_stamped_msg(t, frame.truth.pose)
-            self._write(topics.TRUTH_POSE_TOPIC, "geometry_msgs/msg/PoseStamped", msg_gt, t)
-        self._write(topics.FRAME_ID_TOPIC, "std_msgs/msg/String", {"data": frame.frame_id}, t)
+            self.write_message(topics.TRUTH_POSE_TOPIC, "geometry_msgs/msg/PoseStamped", msg_gt, t)
+        self.write_message(topics.FRAME_ID_TOPIC, "std_msgs/msg/String", {"data": frame.frame_id}, t)
         fmt, data = encoded if encoded is not None else self._encode(frame)
         optical = calib.frame_id if calib is not None else "camera_optical"
         image_msg = messages.compressed_image_msg(t, fmt, data, optical)
-        self._write(topics.IMAGE_TOPIC, "sensor_msgs/msg/CompressedImage", image_msg, t)
+        self.write_message(topics.IMAGE_TOPIC, "sensor_msgs/msg/CompressedImage", image_msg, t)
         self.frames_written += 1
 
     def close(self) -> Path:
