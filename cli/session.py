@@ -6,13 +6,13 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from tqdm import tqdm
 
 from imgnav.adapters.mcap import TopicSelection
 from imgnav.api.session import import_session, recover, session_info
 from imgnav.errors import ExitCode
 
 from .options import CalibTopic, HeadTopic, ImageTopic, JsonFlag, McapPath, OdomTopic, OutPath
+from .progress import progress_bar
 from .render import err, print_json, print_session_info
 
 app = typer.Typer(help="Inspect, import and recover MCAP sessions.", no_args_is_help=True)
@@ -32,7 +32,8 @@ def info_command(
     Exits 3 when the file is truncated or corrupt (what is damaged is said on stderr).
     """
     selection = TopicSelection(image_topic, calib_topic, odom_topic, head_topic)
-    info = session_info(path, selection)
+    with progress_bar("check") as progress:
+        info = session_info(path, selection, on_progress=progress)
     if json:
         print_json(info)
     else:
@@ -56,12 +57,7 @@ def import_command(
     json: JsonFlag = False,
 ) -> None:
     """Turn a folder of images into a session; each frame keeps its file stem as frame id."""
-    with tqdm(desc="import", unit="frame", disable=None, leave=False) as bar:
-
-        def progress(done: int, total: int) -> None:
-            bar.total = total
-            bar.update(done - bar.n)
-
+    with progress_bar("import", unit="frame") as progress:
         report = import_session(folder, output, calib, poses, rate, on_progress=progress)
     if json:
         print_json(report)
@@ -78,7 +74,8 @@ def recover_command(broken: McapPath, output: OutPath, json: JsonFlag = False) -
 
     Rebuilds the index and summary. Exits 3 when any message was lost.
     """
-    report = recover(broken, output)
+    with progress_bar("recover") as progress:
+        report = recover(broken, output, on_progress=progress)
     if json:
         print_json(report)
     elif report.damage is None:

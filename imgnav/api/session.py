@@ -15,9 +15,14 @@ from imgnav.session import CameraCalibration, DamageReport, Frame, SessionInfo
 Progress = Callable[[int, int], None]  # (done, total)
 
 
-def session_info(path: Path, selection: TopicSelection | None = None) -> SessionInfo:
-    """Summarise an MCAP log (topics, rates, images, calibration, damage)."""
-    return open_session(path, selection).info()
+def session_info(
+    path: Path, selection: TopicSelection | None = None, on_progress: Progress | None = None
+) -> SessionInfo:
+    """Summarise an MCAP log (topics, rates, images, calibration, damage).
+
+    ``on_progress`` gets (bytes checked, file size) as every chunk is verified.
+    """
+    return open_session(path, selection, on_progress).info()
 
 
 @dataclass(frozen=True, slots=True)
@@ -98,9 +103,12 @@ class RecoveryReport:
         return self.damage is not None and self.damage.anything_lost
 
 
-def recover(broken: Path, fixed: Path) -> RecoveryReport:
-    """Salvage every message of every intact chunk of ``broken`` into ``fixed``."""
-    written, damage = recover_session(broken, fixed)
+def recover(broken: Path, fixed: Path, on_progress: Progress | None = None) -> RecoveryReport:
+    """Salvage every message of every intact chunk of ``broken`` into ``fixed``.
+
+    ``on_progress`` gets (bytes read, file size).
+    """
+    written, damage = recover_session(broken, fixed, on_progress)
     return RecoveryReport(Path(fixed), written, damage)
 
 

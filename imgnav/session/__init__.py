@@ -4,7 +4,7 @@ Pure data and pure functions; reading and writing files lives in ``imgnav.adapte
 """
 
 from imgnav.session.calibration import CameraCalibration, DistortionModel, RobotProfile
-from imgnav.session.model import Frame, GroundTruth, HeadAngles, Pose2D, SessionMeta
+from imgnav.session.model import Frame, GroundTruth, HeadAngles, Pose2D
 from imgnav.session.summary import DamageReport, SessionInfo, TopicInfo
 
 __all__ = [
@@ -17,6 +17,5 @@ __all__ = [
     "Pose2D",
     "RobotProfile",
     "SessionInfo",
-    "SessionMeta",
     "TopicInfo",
 ]

@@ -82,12 +82,3 @@ class Frame:
         if img.dtype != np.uint8 or img.ndim != 3 or img.shape[2] != 3:
             msg = f"Frame.image must be (H, W, 3) uint8 BGR, got {img.shape} {img.dtype} (frame {self.frame_id})"
             raise ShapeError(msg)
-
-
-@dataclass(frozen=True, slots=True)
-class SessionMeta:
-    """Where a session came from: recorded alongside its frames."""
-
-    source: str = ""
-    tool_version: str = ""
-    robot: str = ""

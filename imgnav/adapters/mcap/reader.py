@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections import Counter
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -13,6 +13,8 @@ from imgnav.adapters.mcap.scan import McapScan, ScanState
 from imgnav.adapters.mcap.streams import AuxStreams, collect_aux, frames_from_images
 from imgnav.errors import DamagedSessionError, SessionError
 from imgnav.session import Frame, SessionInfo, TopicInfo
+
+Progress = Callable[[int, int], None]  # (done, total)
 
 
 @dataclass(frozen=True, slots=True)
@@ -44,11 +46,13 @@ class McapSession:
     (calibration, odometry, head angles, frame ids); images are decoded lazily by ``frames()``.
     """
 
-    def __init__(self, path: Path, selection: TopicSelection | None = None) -> None:
+    def __init__(
+        self, path: Path, selection: TopicSelection | None = None, on_progress: Progress | None = None
+    ) -> None:
         self.path = Path(path)
         self.selection = selection or TopicSelection()
         self._decoders = ChannelDecoders()
-        scan = McapScan(self.path)
+        scan = McapScan(self.path, on_progress)
         self.aux: AuxStreams = collect_aux(scan, self._decoders, self.selection)
         self._state: ScanState = scan.state
         self._check_requested_topics()
@@ -164,9 +168,17 @@ class McapSession:
         return self.aux.image_counts.get(topic, 0) if topic else 0
 
 
-def open_session(path: Path, selection: TopicSelection | None = None) -> McapSession:
-    """Open an MCAP log; raises SessionError when it is missing or not MCAP."""
-    return McapSession(path, selection)
+def open_session(
+    path: Path, selection: TopicSelection | None = None, on_progress: Progress | None = None
+) -> McapSession:
+    """Open an MCAP log; raises SessionError when it is missing or not MCAP.
+
+    Args:
+        path: the log.
+        selection: which topics hold what (default: found by message type).
+        on_progress: called with (bytes scanned, file size) while the file is checked.
+    """
+    return McapSession(path, selection, on_progress)
 
 
 def message_counts(path: Path) -> Counter[str]:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 from pathlib import Path
 
 from mcap.records import Channel, Schema
@@ -14,7 +15,9 @@ from imgnav.errors import SessionError
 from imgnav.session import DamageReport
 
 
-def recover_session(broken: Path, fixed: Path) -> tuple[int, DamageReport | None]:
+def recover_session(
+    broken: Path, fixed: Path, on_progress: Callable[[int, int], None] | None = None
+) -> tuple[int, DamageReport | None]:
     """Copy every readable message of ``broken`` into ``fixed`` with a fresh summary and index.
 
     Schemas, channels, metadata and the profile are kept; messages keep their log and publish
@@ -26,7 +29,7 @@ def recover_session(broken: Path, fixed: Path) -> tuple[int, DamageReport | None
     if Path(fixed).resolve() == Path(broken).resolve():
         msg = f"recover would overwrite its input {broken}; pass another -o path"
         raise SessionError(msg)
-    scan = McapScan(broken)
+    scan = McapScan(broken, on_progress)
     partial = Path(fixed).with_name(Path(fixed).name + ".partial")
     written = 0
     with open(partial, "wb") as f:

@@ -112,8 +112,9 @@ class McapScan:
     when the file has them; otherwise they count as lost.
     """
 
-    def __init__(self, path: Path) -> None:
+    def __init__(self, path: Path, on_progress: Callable[[int, int], None] | None = None) -> None:
         self.path = Path(path)
+        self._on_progress = on_progress
         try:
             size = self.path.stat().st_size
         except OSError as err:
@@ -165,6 +166,8 @@ class McapScan:
                     yield decoded
             st.readable_until = end
             pos = end
+            if self._on_progress is not None:
+                self._on_progress(pos, st.file_size)
             if opcode == Opcode.FOOTER:
                 st.footer_seen = True
                 st.truncated = f.read(MAGIC_SIZE) != MAGIC

@@ -1,0 +1,27 @@
+"""Progress bars for long jobs: on stderr, and silent when stderr is not a terminal."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+
+from tqdm import tqdm
+
+
+@contextmanager
+def progress_bar(desc: str, unit: str = "B") -> Iterator[Callable[[int, int], None]]:
+    """Yield an ``on_progress(done, total)`` callback that drives a tqdm bar.
+
+    Args:
+        desc: what is being done ("check", "import", ...).
+        unit: "B" for bytes (scaled to kB/MB), else a counted thing ("frame").
+    """
+    scaled = unit == "B"
+    with tqdm(desc=desc, unit=unit, unit_scale=scaled, unit_divisor=1024, disable=None, leave=False) as bar:
+
+        def update(done: int, total: int) -> None:
+            if bar.total != total:
+                bar.total = total
+            bar.update(done - bar.n)
+
+        yield update
