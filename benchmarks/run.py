@@ -23,9 +23,9 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-from synthetic import make_frames  # noqa: E402
+from synthetic import make_frames
 
-from imgnav.adapters.mcap import ImageFormat, SessionWriter, open_session  # noqa: E402
+from imgnav.adapters.mcap import ImageFormat, SessionWriter, open_session
 
 
 def _best_of(repeats: int, fn: Callable[[], object]) -> float:

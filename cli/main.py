@@ -15,7 +15,7 @@ import typer
 from imgnav import __version__
 from imgnav.errors import ExitCode, ImgnavError
 
-from .render import err
+from .render import err, print_problem
 from .session import app as session_app
 
 app = typer.Typer(
@@ -53,7 +53,7 @@ def main(argv: list[str] | None = None) -> None:
     except ImgnavError as error:
         if debug:
             traceback.print_exc()
-        err.print(f"[bold red]error:[/] {error}", markup=True, highlight=False)
+        print_problem("error", str(error))
         sys.exit(int(error.exit_code))
     except KeyboardInterrupt:
         err.print("interrupted")
@@ -63,7 +63,7 @@ def main(argv: list[str] | None = None) -> None:
             traceback.print_exc()
         else:
             name = type(error).__name__
-            err.print(f"[bold red]internal error:[/] {name}: {error} (a bug: rerun with --debug for a traceback)")
+            print_problem("internal error", f"{name}: {error} (a bug: rerun with --debug for a traceback)")
         sys.exit(int(ExitCode.BUG))
 
 

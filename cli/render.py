@@ -14,12 +14,19 @@ from typing import Any
 import numpy as np
 from rich.console import Console
 from rich.table import Table
+from rich.text import Text
 
 from imgnav.session import SessionInfo
 
 # wide tables when piped (CI logs, files); the terminal's width otherwise
 out = Console(highlight=False, width=None if sys.stdout.isatty() else 160)
-err = Console(stderr=True, highlight=False, soft_wrap=True)
+# messages carry paths and topics that may contain [brackets]: no markup on stderr
+err = Console(stderr=True, highlight=False, soft_wrap=True, markup=False)
+
+
+def print_problem(label: str, text: str) -> None:
+    """One diagnostic line on stderr: a red label, then the message as it is."""
+    err.print(Text.assemble((f"{label}: ", "bold red"), text))
 
 
 def _plain(value: Any) -> Any:
@@ -89,4 +96,4 @@ def print_session_info(info: SessionInfo) -> None:
         table.add_row(t.topic, t.message_type, t.message_encoding, str(t.count), f"{t.rate_hz:.2f} Hz")
     out.print(table)
     if info.damage is not None:
-        err.print(f"[bold red]damaged:[/] {info.damage.describe()}")
+        print_problem("damaged", info.damage.describe())

@@ -35,7 +35,9 @@ def _noise(rng: np.random.Generator, size: int) -> NDArray[np.float64]:
     return np.interp(np.arange(size) / 16.0, np.arange(coarse.size), coarse)
 
 
-def render(calib: CameraCalibration, x_m: float, yaw_rad: float, tilt_rad: float, rng: np.random.Generator) -> NDArray[np.uint8]:
+def render(
+    calib: CameraCalibration, x_m: float, yaw_rad: float, tilt_rad: float, rng: np.random.Generator
+) -> NDArray[np.uint8]:
     """Ray-cast one BGR frame of the corridor from the robot at (x_m, 0) heading yaw_rad."""
     u, v = np.meshgrid(np.arange(WIDTH), np.arange(HEIGHT))
     rays = np.stack([(u - calib.cx) / calib.fx, (v - calib.cy) / calib.fy, np.ones_like(u, dtype=float)], -1)
@@ -85,7 +87,9 @@ def main() -> None:
         write_image(folder / "images" / f"{name}.png", render(calib, x, yaw, tilt, rng))
         rows.append(f"{name},{x:.4f},0.0,{yaw:.6f},{1_700_000_000_000_000_000 + i * 250_000_000},0.0,{tilt:.6f}")
     (folder / "poses.csv").write_text("\n".join(rows) + "\n")
-    report = import_session(folder / "images", HERE / "synthetic-corridor.mcap", folder / "calib.yaml", folder / "poses.csv")
+    report = import_session(
+        folder / "images", HERE / "synthetic-corridor.mcap", folder / "calib.yaml", folder / "poses.csv"
+    )
     print(f"wrote {report.frames} frames to {report.output}")
 
 

@@ -7,6 +7,7 @@ Columns: ``frame_id, x_m, y_m, yaw_rad`` are required; ``stamp_ns, pan_rad, tilt
 from __future__ import annotations
 
 import csv
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -31,10 +32,14 @@ def _number(path: Path, line: int, column: str, text: str | None) -> float:
         msg = f"{path}:{line}: column '{column}' is missing (the row has too few fields)"
         raise InputError(msg)
     try:
-        return float(text)
+        value = float(text)
     except ValueError as err:
         msg = f"{path}:{line}: column '{column}' is not a number: {text!r}"
         raise InputError(msg) from err
+    if not math.isfinite(value):
+        msg = f"{path}:{line}: column '{column}' must be finite, got {text!r}"
+        raise InputError(msg)
+    return value
 
 
 def _integer(path: Path, line: int, column: str, text: str) -> int:
@@ -70,6 +75,9 @@ def read_pose_table(path: Path) -> dict[str, PoseRow]:
                 x, y, yaw = (_number(path, line, c, row[c]) for c in ("x_m", "y_m", "yaw_rad"))
                 stamp = _integer(path, line, "stamp_ns", str(row["stamp_ns"])) if row.get("stamp_ns") else None
                 head = None
+                if bool(row.get("pan_rad")) != bool(row.get("tilt_rad")):
+                    msg = f"{path}:{line}: give both pan_rad and tilt_rad, or neither"
+                    raise InputError(msg)
                 if row.get("pan_rad") and row.get("tilt_rad"):
                     pan = _number(path, line, "pan_rad", row["pan_rad"])
                     head = HeadAngles(pan, _number(path, line, "tilt_rad", row["tilt_rad"]))
@@ -77,4 +85,7 @@ def read_pose_table(path: Path) -> dict[str, PoseRow]:
             return rows
     except OSError as err:
         msg = f"{path}: {err.strerror}; pass --poses with a CSV of {', '.join(REQUIRED)}"
+        raise InputError(msg) from err
+    except (UnicodeDecodeError, csv.Error) as err:
+        msg = f"{path}: not a text CSV file ({err}); pass --poses with a CSV of {', '.join(REQUIRED)}"
         raise InputError(msg) from err

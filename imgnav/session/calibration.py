@@ -41,6 +41,12 @@ class CameraCalibration:
     frame_id: str = "camera_optical"
 
     def __post_init__(self) -> None:
+        try:  # accept nested lists; store float64 arrays
+            object.__setattr__(self, "K", np.asarray(self.K, dtype=np.float64))
+            object.__setattr__(self, "D", np.asarray(self.D, dtype=np.float64).ravel())
+        except (TypeError, ValueError) as err:
+            msg = f"camera matrix K and distortion D must be numeric arrays: {err}"
+            raise CalibrationError(msg) from err
         if self.width_px <= 0 or self.height_px <= 0:
             msg = f"calibration image size must be positive, got {self.width_px}x{self.height_px}"
             raise CalibrationError(msg)

@@ -78,7 +78,10 @@ class Frame:
     truth: GroundTruth | None = field(default=None)
 
     def __post_init__(self) -> None:
-        img = self.image
+        img: object = self.image  # callers outside typed code pass anything
+        if not isinstance(img, np.ndarray):
+            msg = f"Frame.image must be a numpy array, got {type(img).__name__} (frame {self.frame_id})"
+            raise ShapeError(msg)
         if img.dtype != np.uint8 or img.ndim != 3 or img.shape[2] != 3:
             msg = f"Frame.image must be (H, W, 3) uint8 BGR, got {img.shape} {img.dtype} (frame {self.frame_id})"
             raise ShapeError(msg)

@@ -49,9 +49,7 @@ class DamageReport:
         """One line saying what is damaged."""
         parts: list[str] = []
         if self.truncated:
-            parts.append(
-                f"truncated: readable up to byte {self.readable_until_byte} of {self.file_size_bytes}"
-            )
+            parts.append(f"truncated: readable up to byte {self.readable_until_byte} of {self.file_size_bytes}")
         for offset, reason in self.bad_chunks:
             parts.append(f"corrupt chunk at byte {offset} ({reason})")
         if self.lost_is_exact:

@@ -16,9 +16,7 @@ def _as_stamps(name: str, stamps_ns: NDArray[np.int64]) -> NDArray[np.int64]:
     return arr
 
 
-def nearest_within(
-    query_ns: NDArray[np.int64], stamps_ns: NDArray[np.int64], tolerance_ns: int
-) -> NDArray[np.intp]:
+def nearest_within(query_ns: NDArray[np.int64], stamps_ns: NDArray[np.int64], tolerance_ns: int) -> NDArray[np.intp]:
     """Index of the nearest stamp to each query, or -1 when none lies within the tolerance.
 
     Args:

@@ -77,26 +77,26 @@ def test_frame_rejects_other_images_naming_the_frame(image: np.ndarray) -> None:
 # --- CameraCalibration ------------------------------------------------------------------------
 
 
-def _K(fx: float = 500.0, fy: float = 500.0) -> np.ndarray:
+def _camera_matrix(fx: float = 500.0, fy: float = 500.0) -> np.ndarray:
     return np.array([[fx, 0.0, 319.5], [0.0, fy, 239.5], [0.0, 0.0, 1.0]])
 
 
 def test_calibration_properties() -> None:
-    calib = CameraCalibration(640, 480, _K(500.0, 510.0), np.array([0.1, 0.0, 0.0, 0.0, 0.0]))
+    calib = CameraCalibration(640, 480, _camera_matrix(500.0, 510.0), np.array([0.1, 0.0, 0.0, 0.0, 0.0]))
     assert (calib.fx, calib.fy, calib.cx, calib.cy) == (500.0, 510.0, 319.5, 239.5)
     assert calib.has_distortion
-    assert not CameraCalibration(640, 480, _K(), np.zeros(5)).has_distortion
+    assert not CameraCalibration(640, 480, _camera_matrix(), np.zeros(5)).has_distortion
 
 
 @pytest.mark.parametrize(
     ("width", "height", "K", "match"),
     [
-        (0, 480, _K(), "image size must be positive, got 0x480"),
-        (640, -1, _K(), "image size must be positive, got 640x-1"),
+        (0, 480, _camera_matrix(), "image size must be positive, got 0x480"),
+        (640, -1, _camera_matrix(), "image size must be positive, got 640x-1"),
         (640, 480, np.eye(2), r"finite 3x3 matrix, got shape \(2, 2\)"),
         (640, 480, np.full((3, 3), np.nan), "finite 3x3"),
-        (640, 480, _K(fx=0.0), "focal lengths must be positive, got fx=0.0"),
-        (640, 480, _K(fy=-5.0), "fy=-5.0"),
+        (640, 480, _camera_matrix(fx=0.0), "focal lengths must be positive, got fx=0.0"),
+        (640, 480, _camera_matrix(fy=-5.0), "fy=-5.0"),
     ],
     ids=["zero-width", "negative-height", "2x2", "nan", "zero-fx", "negative-fy"],
 )
@@ -126,10 +126,10 @@ def test_calibration_from_fov_rejects_impossible_fields_of_view(hfov_rad: float)
 
 
 def test_calibration_same_as() -> None:
-    a = CameraCalibration(640, 480, _K(), np.zeros(5))
-    assert a.same_as(CameraCalibration(640, 480, _K(), np.zeros(5)))
-    assert not a.same_as(CameraCalibration(640, 480, _K(501.0), np.zeros(5)))
-    assert not a.same_as(CameraCalibration(640, 480, _K(), np.zeros(5), frame_id="other"))
+    a = CameraCalibration(640, 480, _camera_matrix(), np.zeros(5))
+    assert a.same_as(CameraCalibration(640, 480, _camera_matrix(), np.zeros(5)))
+    assert not a.same_as(CameraCalibration(640, 480, _camera_matrix(501.0), np.zeros(5)))
+    assert not a.same_as(CameraCalibration(640, 480, _camera_matrix(), np.zeros(5), frame_id="other"))
 
 
 # --- RobotProfile -----------------------------------------------------------------------------
@@ -180,7 +180,9 @@ def test_damage_describe_exact_count() -> None:
 
 
 def test_damage_describe_lower_bound() -> None:
-    report = DamageReport(file_size_bytes=2000, readable_until_byte=1500, truncated=True, messages_read=40, messages_lost=7)
+    report = DamageReport(
+        file_size_bytes=2000, readable_until_byte=1500, truncated=True, messages_read=40, messages_lost=7
+    )
     assert report.describe() == (
         "truncated: readable up to byte 1500 of 2000; 40 messages readable, at least 7 lost "
         "(the exact number went with the file's cut-off summary)"
@@ -205,11 +207,16 @@ def test_damage_describe_bad_chunk_without_truncation() -> None:
     )
     text = report.describe()
     assert not text.startswith("truncated")
-    assert text == "corrupt chunk at byte 10 (zstd error); corrupt chunk at byte 50 (CRC mismatch); 5 messages readable, 2 lost"
+    assert (
+        text
+        == "corrupt chunk at byte 10 (zstd error); corrupt chunk at byte 50 (CRC mismatch); 5 messages readable, 2 lost"
+    )
 
 
 def test_damage_nothing_lost_only_when_the_count_is_exact_and_zero() -> None:
-    cut_summary = DamageReport(file_size_bytes=100, readable_until_byte=90, truncated=True, lost_is_exact=True, messages_lost=0)
+    cut_summary = DamageReport(
+        file_size_bytes=100, readable_until_byte=90, truncated=True, lost_is_exact=True, messages_lost=0
+    )
     assert not cut_summary.anything_lost
     unknown = DamageReport(file_size_bytes=100, readable_until_byte=90, truncated=True, messages_lost=0)
     assert unknown.anything_lost, "a lower bound of 0 does not prove nothing was lost"

@@ -90,10 +90,10 @@ def collect_aux(scan: McapScan, decoders: ChannelDecoders, sel: TopicSelection) 
             aux.image_counts[topic] = aux.image_counts.get(topic, 0) + 1
             if topic in aux.first_image:
                 continue
-        elif name not in (
-            topics.CALIBRATION_TYPES | topics.ODOM_TYPES | topics.JOINT_TYPES | topics.TF_TYPES
-        ) and not (name in topics.STRING_TYPES and topic == topics.FRAME_ID_TOPIC) and not (
-            name in topics.POSE_STAMPED_TYPES and topic == topics.TRUTH_POSE_TOPIC
+        elif (
+            name not in (topics.CALIBRATION_TYPES | topics.ODOM_TYPES | topics.JOINT_TYPES | topics.TF_TYPES)
+            and not (name in topics.STRING_TYPES and topic == topics.FRAME_ID_TOPIC)
+            and not (name in topics.POSE_STAMPED_TYPES and topic == topics.TRUTH_POSE_TOPIC)
         ):
             continue
         decoder = decoders.for_channel(schema, channel)
