@@ -5,6 +5,7 @@ Pure data and pure functions; reading and writing files lives in ``imgnav.adapte
 
 from imgnav.session.calibration import CameraCalibration, DistortionModel, RobotProfile
 from imgnav.session.model import Frame, GroundTruth, HeadAngles, Pose2D
+from imgnav.session.polar import PolarRange
 from imgnav.session.summary import DamageReport, SessionInfo, TopicInfo
 
 __all__ = [
@@ -14,6 +15,7 @@ __all__ = [
     "Frame",
     "GroundTruth",
     "HeadAngles",
+    "PolarRange",
     "Pose2D",
     "RobotProfile",
     "SessionInfo",

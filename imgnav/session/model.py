@@ -10,6 +10,7 @@ from numpy.typing import NDArray
 
 from imgnav.errors import ShapeError
 from imgnav.session.calibration import CameraCalibration
+from imgnav.session.polar import PolarRange
 
 
 @dataclass(frozen=True, slots=True)
@@ -47,11 +48,13 @@ class GroundTruth:
         pose: true ``T_world_robot``.
         floor_mask: (H, W) bool, True where the pixel sees floor.
         depth_m: (H, W) float32 metres along the optical axis, ``inf`` where nothing is hit.
+        ranges: the true polar range d(theta) over the camera's field of view (robot frame).
     """
 
     pose: Pose2D | None = None
     floor_mask: NDArray[np.bool_] | None = None
     depth_m: NDArray[np.float32] | None = None
+    ranges: PolarRange | None = None
 
 
 @dataclass(frozen=True, slots=True, eq=False)

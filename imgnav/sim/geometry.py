@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 from enum import IntEnum
 
@@ -61,7 +62,7 @@ def station_obstacle(world: World) -> Obstacle | None:
 def _outline(points: tuple[Point2, ...], closed: bool) -> list[tuple[Point2, Point2, float]]:
     pts = list(points) + ([points[0]] if closed else [])
     out, u = [], 0.0
-    for p, q in zip(pts[:-1], pts[1:], strict=True):
+    for p, q in itertools.pairwise(pts):
         out.append((p, q, u))
         u += float(np.hypot(q[0] - p[0], q[1] - p[1]))
     return out

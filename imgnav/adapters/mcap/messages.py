@@ -15,7 +15,7 @@ from numpy.typing import NDArray
 
 from imgnav.adapters.mcap import topics
 from imgnav.errors import SessionError
-from imgnav.session import CameraCalibration, DistortionModel, HeadAngles, Pose2D
+from imgnav.session import CameraCalibration, DistortionModel, HeadAngles, PolarRange, Pose2D
 
 Msg = Any  # a decoded message: an mcap-ros2 object, a protobuf message or a dict
 
@@ -127,6 +127,45 @@ def tf_msg(stamp_ns: int, pose: Pose2D) -> dict[str, Any]:
             }
         ]
     }
+
+
+def mask_image_msg(stamp_ns: int, mask: NDArray[np.bool_], frame_id: str) -> dict[str, Any]:
+    """A boolean mask as a mono8 sensor_msgs/Image (255 = True)."""
+    h, w = mask.shape
+    data = (np.asarray(mask, dtype=bool).astype(np.uint8) * 255).tobytes()
+    return {"header": _header(stamp_ns, frame_id), "height": h, "width": w, "encoding": "mono8",
+            "is_bigendian": 0, "step": w, "data": data}  # fmt: skip
+
+
+def laser_scan_msg(stamp_ns: int, polar: PolarRange, frame_id: str) -> dict[str, Any]:
+    """A polar range plot as a sensor_msgs/LaserScan (angles CCW in ``frame_id``)."""
+    return {
+        "header": _header(stamp_ns, frame_id),
+        "angle_min": polar.angle_min_rad,
+        "angle_max": polar.angle_max_rad,
+        "angle_increment": polar.angle_increment_rad,
+        "time_increment": 0.0,
+        "scan_time": 0.0,
+        "range_min": 0.0,
+        "range_max": polar.range_max_m,
+        "ranges": [float(r) for r in polar.ranges_m],
+        "intensities": [],
+    }
+
+
+def polar_from_laser_scan(msg: Msg) -> PolarRange:
+    ranges = np.asarray(list(_field(msg, "ranges") or []), dtype=np.float32)
+    return PolarRange(float(_field(msg, "angle_min")), float(_field(msg, "angle_increment")), ranges,
+                      float(_field(msg, "range_max")))  # fmt: skip
+
+
+def mask_from_msg(msg: Msg) -> NDArray[np.bool_]:
+    """A mono8 Image back to an (H, W) bool mask."""
+    h, w, step = int(_field(msg, "height")), int(_field(msg, "width")), int(_field(msg, "step") or 0)
+    buf = np.frombuffer(_bytes(_field(msg, "data")), dtype=np.uint8)
+    step = step or w
+    mask: NDArray[np.bool_] = buf[: step * h].reshape(h, step)[:, :w] > 127
+    return mask
 
 
 def pose_stamped_msg(stamp_ns: int, pose: Pose2D, frame_id: str = "world") -> dict[str, Any]:

@@ -10,7 +10,7 @@ from pathlib import Path
 from imgnav.adapters.mcap import messages, topics
 from imgnav.adapters.mcap.decoding import ChannelDecoders
 from imgnav.adapters.mcap.scan import McapScan, ScanState
-from imgnav.adapters.mcap.streams import AuxStreams, collect_aux, frames_from_images
+from imgnav.adapters.mcap.streams import AuxStreams, collect_aux, frames_from_images, is_truth_topic
 from imgnav.errors import DamagedSessionError, SessionError
 from imgnav.session import Frame, SessionInfo, TopicInfo
 
@@ -83,7 +83,8 @@ class McapSession:
         """The image topic in use: the one asked for, the only one, or the convention's."""
         if self.selection.image is not None:
             return self.selection.image
-        images = sorted(t for t, ty in self.topic_types.items() if ty in topics.IMAGE_TYPES)
+        types = self.topic_types.items()
+        images = sorted(t for t, ty in types if ty in topics.IMAGE_TYPES and not is_truth_topic(t))
         if len(images) == 1:
             return images[0]
         if topics.IMAGE_TOPIC in images:

@@ -13,7 +13,7 @@ from imgnav.adapters.mcap import messages, topics
 from imgnav.adapters.mcap.decoding import ChannelDecoders
 from imgnav.adapters.mcap.scan import McapScan
 from imgnav.errors import SessionError
-from imgnav.session import CameraCalibration, Frame, GroundTruth, HeadAngles, Pose2D
+from imgnav.session import CameraCalibration, Frame, GroundTruth, HeadAngles, PolarRange, Pose2D
 from imgnav.session.sync import latest_at_or_before, nearest_within
 
 if TYPE_CHECKING:
@@ -57,6 +57,7 @@ class AuxStreams:
     odom: Stamped = field(default_factory=Stamped)
     head: Stamped = field(default_factory=Stamped)
     truth_pose: Stamped = field(default_factory=Stamped)
+    truth_ranges: Stamped = field(default_factory=Stamped)
     frame_ids: dict[int, str] = field(default_factory=dict)
     undecodable: int = 0
 
@@ -69,6 +70,21 @@ def _pick(by_topic: dict[str, Stamped], wanted: str | None, preferred: str) -> S
     for topic in sorted(by_topic):
         return by_topic[topic].sorted()
     return Stamped()
+
+
+def _small_stream(schema_name: str, topic: str) -> bool:
+    """Streams decoded in pass 1: everything but images (and ground-truth masks)."""
+    if schema_name in topics.CALIBRATION_TYPES | topics.ODOM_TYPES | topics.JOINT_TYPES | topics.TF_TYPES:
+        return True
+    return (
+        (schema_name in topics.STRING_TYPES and topic == topics.FRAME_ID_TOPIC)
+        or (schema_name in topics.POSE_STAMPED_TYPES and topic == topics.TRUTH_POSE_TOPIC)
+        or (schema_name in topics.LASER_SCAN_TYPES and topic == topics.TRUTH_RANGE_TOPIC)
+    )
+
+
+def is_truth_topic(topic: str) -> bool:
+    return topic.startswith("/ground_truth/")
 
 
 def collect_aux(scan: McapScan, decoders: ChannelDecoders, sel: TopicSelection) -> AuxStreams:
@@ -86,15 +102,11 @@ def collect_aux(scan: McapScan, decoders: ChannelDecoders, sel: TopicSelection) 
         aux.last_ns = t if aux.last_ns is None else max(aux.last_ns, t)
         name = schema.name if schema is not None else ""
         topic = channel.topic
-        if name in topics.IMAGE_TYPES:
+        if name in topics.IMAGE_TYPES and not is_truth_topic(topic):
             aux.image_counts[topic] = aux.image_counts.get(topic, 0) + 1
             if topic in aux.first_image:
                 continue
-        elif (
-            name not in (topics.CALIBRATION_TYPES | topics.ODOM_TYPES | topics.JOINT_TYPES | topics.TF_TYPES)
-            and not (name in topics.STRING_TYPES and topic == topics.FRAME_ID_TOPIC)
-            and not (name in topics.POSE_STAMPED_TYPES and topic == topics.TRUTH_POSE_TOPIC)
-        ):
+        elif not _small_stream(name, topic):
             continue
         decoder = decoders.for_channel(schema, channel)
         if decoder is None:
@@ -119,6 +131,8 @@ def collect_aux(scan: McapScan, decoders: ChannelDecoders, sel: TopicSelection) 
                     tf_odom[topic].add(s or t, pose)
             elif name in topics.STRING_TYPES:
                 aux.frame_ids[t] = messages.string_from_msg(msg)
+            elif name in topics.LASER_SCAN_TYPES:
+                aux.truth_ranges.add(stamp, messages.polar_from_laser_scan(msg))
             else:
                 truth[topic].add(stamp, messages.pose_from_pose_stamped(msg))
         except (SessionError, ValueError, TypeError, AttributeError, KeyError, IndexError, UnicodeError):
@@ -127,6 +141,7 @@ def collect_aux(scan: McapScan, decoders: ChannelDecoders, sel: TopicSelection) 
     aux.odom = _pick(odom, sel.odometry, topics.ODOM_TOPIC) or _pick(tf_odom, None, topics.TF_TOPIC)
     aux.head = _pick(head, sel.head, topics.HEAD_TOPIC)
     aux.truth_pose = _pick(truth, None, topics.TRUTH_POSE_TOPIC)
+    aux.truth_ranges = aux.truth_ranges.sorted()
     return aux
 
 
@@ -145,13 +160,27 @@ def _calibration(series: Stamped, stamp_ns: int) -> CameraCalibration | None:
     return value
 
 
+def _truth(pose: Pose2D | None, mask: Any, ranges: PolarRange | None) -> GroundTruth | None:
+    if pose is None and mask is None and ranges is None:
+        return None
+    return GroundTruth(pose=pose, floor_mask=mask, ranges=ranges)
+
+
 def frames_from_images(
     scan: McapScan, decoders: ChannelDecoders, image_topic: str, aux: AuxStreams, sel: TopicSelection
 ) -> Iterator[Frame]:
     """Pass 2: decode each image of ``image_topic`` and attach the small streams to it."""
     index = 0
+    masks: dict[int, Any] = {}  # ground-truth floor masks, by stamp, until their image comes
     for schema, channel, message in scan:
-        if channel.topic != image_topic or schema is None:
+        if schema is None:
+            continue
+        if channel.topic == topics.TRUTH_MASK_TOPIC:
+            mask_decoder = decoders.for_channel(schema, channel)
+            if mask_decoder is not None:
+                masks[message.log_time] = mask_decoder(message.data)
+            continue
+        if channel.topic != image_topic:
             continue
         decoder = decoders.for_channel(schema, channel)
         if decoder is None:
@@ -163,6 +192,9 @@ def frames_from_images(
         odom: Pose2D | None = _nearest(aux.odom, stamp, sel.sync_tolerance_ns)
         head: HeadAngles | None = _nearest(aux.head, stamp, sel.sync_tolerance_ns)
         truth_pose: Pose2D | None = _nearest(aux.truth_pose, stamp, sel.sync_tolerance_ns)
+        truth_ranges: PolarRange | None = _nearest(aux.truth_ranges, stamp, 0)
+        mask_msg = masks.pop(message.log_time, None)
+        mask = messages.mask_from_msg(mask_msg) if mask_msg is not None else None
         yield Frame(
             frame_id=aux.frame_ids.get(message.log_time, f"{index:06d}"),
             stamp_ns=stamp,
@@ -170,6 +202,6 @@ def frames_from_images(
             calibration=_calibration(aux.calibrations, stamp),
             head=head,
             odom=odom,
-            truth=GroundTruth(pose=truth_pose) if truth_pose is not None else None,
+            truth=_truth(truth_pose, mask, truth_ranges),
         )
         index += 1

@@ -11,6 +11,8 @@ ODOM_TOPIC: Final = "/odom"
 TF_TOPIC: Final = "/tf"
 FRAME_ID_TOPIC: Final = "/imgnav/frame_id"
 TRUTH_POSE_TOPIC: Final = "/ground_truth/pose"
+TRUTH_MASK_TOPIC: Final = "/ground_truth/floor_mask"
+TRUTH_RANGE_TOPIC: Final = "/ground_truth/range"
 
 PAN_JOINT: Final = "head_pan_joint"
 TILT_JOINT: Final = "head_tilt_joint"
@@ -29,4 +31,5 @@ ODOM_TYPES: Final = frozenset({"nav_msgs/msg/Odometry", "nav_msgs/Odometry"})
 JOINT_TYPES: Final = frozenset({"sensor_msgs/msg/JointState", "sensor_msgs/JointState"})
 TF_TYPES: Final = frozenset({"tf2_msgs/msg/TFMessage", "tf2_msgs/TFMessage"})
 STRING_TYPES: Final = frozenset({"std_msgs/msg/String", "std_msgs/String"})
+LASER_SCAN_TYPES: Final = frozenset({"sensor_msgs/msg/LaserScan", "sensor_msgs/LaserScan"})
 POSE_STAMPED_TYPES: Final = frozenset({"geometry_msgs/msg/PoseStamped", "geometry_msgs/PoseStamped"})

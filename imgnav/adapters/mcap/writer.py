@@ -139,15 +139,29 @@ class SessionWriter:
         if frame.odom is not None:
             self.write_message(topics.ODOM_TOPIC, "nav_msgs/msg/Odometry", messages.odometry_msg(t, frame.odom), t)
             self.write_message(topics.TF_TOPIC, "tf2_msgs/msg/TFMessage", messages.tf_msg(t, frame.odom), t)
-        if frame.truth is not None and frame.truth.pose is not None:
-            msg_gt = messages.pose_stamped_msg(t, frame.truth.pose)
-            self.write_message(topics.TRUTH_POSE_TOPIC, "geometry_msgs/msg/PoseStamped", msg_gt, t)
+        if frame.truth is not None:
+            self._write_truth(frame, t)
         self.write_message(topics.FRAME_ID_TOPIC, "std_msgs/msg/String", {"data": frame.frame_id}, t)
         fmt, data = encoded if encoded is not None else self._encode(frame)
         optical = calib.frame_id if calib is not None else "camera_optical"
         image_msg = messages.compressed_image_msg(t, fmt, data, optical)
         self.write_message(topics.IMAGE_TOPIC, "sensor_msgs/msg/CompressedImage", image_msg, t)
         self.frames_written += 1
+
+    def _write_truth(self, frame: Frame, t: int) -> None:
+        truth = frame.truth
+        if truth is None:
+            return
+        if truth.pose is not None:
+            msg_gt = messages.pose_stamped_msg(t, truth.pose)
+            self.write_message(topics.TRUTH_POSE_TOPIC, "geometry_msgs/msg/PoseStamped", msg_gt, t)
+        if truth.floor_mask is not None:
+            optical = frame.calibration.frame_id if frame.calibration is not None else "camera_optical"
+            msg_mask = messages.mask_image_msg(t, truth.floor_mask, optical)
+            self.write_message(topics.TRUTH_MASK_TOPIC, "sensor_msgs/msg/Image", msg_mask, t)
+        if truth.ranges is not None:
+            msg_scan = messages.laser_scan_msg(t, truth.ranges, topics.BASE_FRAME)
+            self.write_message(topics.TRUTH_RANGE_TOPIC, "sensor_msgs/msg/LaserScan", msg_scan, t)
 
     def close(self) -> Path:
         """Finish the file, fsync it and move it to its final name; returns that name."""

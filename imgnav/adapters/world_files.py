@@ -1,0 +1,47 @@
+"""Simulator world files (TOML): the built-in worlds shipped with imgnav, or a user's own file."""
+
+from __future__ import annotations
+
+import tomllib
+from importlib import resources
+from pathlib import Path
+
+from imgnav.errors import ConfigError
+from imgnav.sim.world import World
+from imgnav.sim.world_schema import world_from_dict
+
+_BUILTIN = resources.files("imgnav.sim") / "worlds"
+
+
+def builtin_worlds() -> list[str]:
+    """Names of the worlds that ship with imgnav."""
+    return sorted(e.name.removesuffix(".toml") for e in _BUILTIN.iterdir() if e.name.endswith(".toml"))
+
+
+def load_world(name_or_path: str | Path) -> World:
+    """A built-in world by name (``lab``), or a world TOML file by path.
+
+    Raises:
+        ConfigError: no such world or file, bad TOML, or a field is wrong (the message names it).
+    """
+    text_path = str(name_or_path)
+    builtin = _BUILTIN / f"{text_path}.toml"
+    if "/" not in text_path and not text_path.endswith(".toml") and builtin.is_file():
+        return _parse(builtin.read_text(encoding="utf-8"), f"{text_path} (built-in)")
+    path = Path(name_or_path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as err:
+        reason = getattr(err, "strerror", None) or "not a UTF-8 text file"
+        msg = f"{path}: {reason}; pass a built-in world ({', '.join(builtin_worlds())}) or a world .toml file"
+        raise ConfigError(msg) from err
+    return _parse(text, str(path))
+
+
+def _parse(text: str, source: str) -> World:
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        msg = f"{source}: TOML syntax error: {err}; fix the file"
+        raise ConfigError(msg) from err
+    return world_from_dict(data, source)
