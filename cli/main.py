@@ -17,6 +17,7 @@ from imgnav.errors import ExitCode, ImgnavError
 
 from .render import err, print_problem
 from .session import app as session_app
+from .sim import app as sim_app
 
 app = typer.Typer(
     name="imgnav",
@@ -26,6 +27,7 @@ app = typer.Typer(
     add_completion=False,
 )
 app.add_typer(session_app, name="session")
+app.add_typer(sim_app, name="sim")
 
 
 def _version(value: bool) -> None:

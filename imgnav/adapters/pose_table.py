@@ -89,3 +89,27 @@ def read_pose_table(path: Path) -> dict[str, PoseRow]:
     except (UnicodeDecodeError, csv.Error) as err:
         msg = f"{path}: not a text CSV file ({err}); pass --poses with a CSV of {', '.join(REQUIRED)}"
         raise InputError(msg) from err
+
+
+def read_waypoints(path: Path) -> list[tuple[float, float]]:
+    """A route file: CSV with header ``x_m,y_m``, one waypoint a row, metres in the world frame."""
+    path = Path(path)
+    try:
+        with open(path, newline="") as f:
+            reader = csv.DictReader(f)
+            columns = [c.strip() for c in (reader.fieldnames or [])]
+            if columns != ["x_m", "y_m"]:
+                msg = f"{path}:1: a route file has the header 'x_m,y_m', got {','.join(columns) or 'nothing'}"
+                raise InputError(msg)
+            points = []
+            for raw in reader:
+                row = {k.strip(): v for k, v in raw.items() if k}
+                line = reader.line_num
+                points.append((_number(path, line, "x_m", row.get("x_m")), _number(path, line, "y_m", row.get("y_m"))))
+    except OSError as err:
+        msg = f"{path}: {err.strerror}; pass --route random or a CSV of x_m,y_m waypoints"
+        raise InputError(msg) from err
+    if not points:
+        msg = f"{path}: the route lists no waypoints"
+        raise InputError(msg)
+    return points

@@ -140,7 +140,7 @@ def _lines(f: F32, half_width: float) -> NDArray[np.bool_]:
 def _tiles(m: Material, u: F32, v: F32) -> F32:
     ix, fx = _fract(u / np.float32(m.scale_m))
     iy, fy = _fract(v / np.float32(m.scale_m))
-    half = max(0.004, 0.0125 * m.scale_m) / m.scale_m
+    half = max(0.005, 0.015 * m.scale_m) / m.scale_m  # grout 1 cm or more, so it survives 320x240
     jitter = 0.92 + 0.16 * cell_hash(ix, iy, m.seed)  # per-tile brightness, +-8 %
     glaze = 1.0 + 0.04 * value_noise(u * 6.0, v * 6.0, m.seed + 11, 2)
     out = _shade(m.color, jitter * glaze)

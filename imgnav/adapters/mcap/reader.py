@@ -12,7 +12,7 @@ from imgnav.adapters.mcap.decoding import ChannelDecoders
 from imgnav.adapters.mcap.scan import McapScan, ScanState
 from imgnav.adapters.mcap.streams import AuxStreams, collect_aux, frames_from_images, is_truth_topic
 from imgnav.errors import DamagedSessionError, SessionError
-from imgnav.session import Frame, SessionInfo, TopicInfo
+from imgnav.session import Frame, Pose2D, SessionInfo, TopicInfo
 
 Progress = Callable[[int, int], None]  # (done, total)
 
@@ -141,6 +141,10 @@ class McapSession:
             attachments=st.attachments,
             metadata=tuple(sorted(st.metadata)),
         )
+
+    def trajectories(self) -> tuple[list[Pose2D], list[Pose2D]]:
+        """(true poses, odometry poses) in stamp order, without decoding any image."""
+        return list(self.aux.truth_pose.values), list(self.aux.odom.values)
 
     @property
     def metadata(self) -> dict[str, dict[str, str]]:

@@ -1,0 +1,96 @@
+"""``imgnav sim``: the built-in simulator (worlds, views, maps, recordings)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.table import Table
+
+from imgnav.api.sim import RecordRequest, RenderRequest, list_worlds, map_to_file, record_to_file, render_to_file
+from imgnav.errors import ConfigError
+from imgnav.session import Pose2D
+
+from .options import JsonFlag, OutPath
+from .progress import progress_bar
+from .render import out, print_json
+
+app = typer.Typer(help="Simulated pan-tilt robot in indoor worlds, with ground truth.", no_args_is_help=True)
+
+WorldArg = Annotated[str, typer.Argument(help="A built-in world (see 'imgnav sim worlds') or a world .toml file.")]
+
+
+def _pose(text: str) -> Pose2D:
+    try:
+        x, y, yaw = (float(v) for v in text.split(","))
+    except ValueError:
+        msg = f"--pose must be X,Y,YAW_DEG (metres, metres, degrees), got '{text}'"
+        raise ConfigError(msg) from None
+    return Pose2D(x, y, math.radians(yaw))
+
+
+@app.command("worlds")
+def worlds_command(json: JsonFlag = False) -> None:
+    """List the built-in worlds with their size."""
+    rows = list_worlds()
+    if json:
+        print_json(rows)
+        return
+    table = Table("world", "size", "obstacles", "station", "description")
+    for w in rows:
+        table.add_row(w.name, f"{w.width_m:.1f} m x {w.depth_m:.1f} m", str(w.obstacles),
+                      "yes" if w.has_station else "no", w.description)  # fmt: skip
+    out.print(table)
+
+
+@app.command("render")
+def render_command(
+    world: WorldArg,
+    output: OutPath,
+    pose: Annotated[str, typer.Option("--pose", help="Robot pose X,Y,YAW (m, m, deg).")] = "1,1,0",
+    pan: Annotated[float, typer.Option("--pan", help="Head pan, degrees, left positive.")] = 0.0,
+    tilt: Annotated[float, typer.Option("--tilt", help="Head tilt, degrees, down positive.")] = 0.0,
+    size: Annotated[str, typer.Option("--size", help="Image size WxH.")] = "320x240",
+    exposure: Annotated[float, typer.Option("--exposure", help="Global exposure gain.")] = 1.0,
+    mask: Annotated[Path | None, typer.Option("--mask", help="Also write the true floor mask here.")] = None,
+) -> None:
+    """Render what the robot's camera sees from a pose."""
+    try:
+        width, height = (int(v) for v in size.lower().split("x"))
+    except ValueError:
+        msg = f"--size must be WxH, got '{size}'"
+        raise ConfigError(msg) from None
+    request = RenderRequest(world, _pose(pose), pan, tilt, width, height, exposure=exposure)
+    print(render_to_file(request, output, mask))
+
+
+@app.command("map")
+def map_command(
+    world: WorldArg,
+    output: OutPath,
+    run: Annotated[Path | None, typer.Option("--run", help="Draw this recorded session's paths.")] = None,
+) -> None:
+    """Draw the world from above, with a run's true and odometry trajectories."""
+    print(map_to_file(world, output, run))
+
+
+@app.command("record")
+def record_command(
+    world: WorldArg,
+    output: OutPath,
+    route: Annotated[str, typer.Option("--route", help="'random' ([M07] walk) or a CSV of x_m,y_m.")] = "random",
+    steps: Annotated[int, typer.Option("--steps", help="Number of stops to photograph.")] = 20,
+    seed: Annotated[int, typer.Option("--seed", help="Random seed (noise, walk).")] = 0,
+    exposure: Annotated[float, typer.Option("--exposure", help="Global exposure gain.")] = 1.0,
+    json: JsonFlag = False,
+) -> None:
+    """Drive the simulated robot and record a session with ground truth."""
+    request = RecordRequest(world, steps, seed, None if route == "random" else Path(route), exposure)
+    with progress_bar("record", unit="frame") as progress:
+        report = record_to_file(request, output, on_progress=progress)
+    if json:
+        print_json(report)
+    else:
+        print(f"wrote {report.frames} frames ({report.stops} stops) to {report.output}")
