@@ -5,13 +5,13 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
-SAMPLE := sample_runs/synthetic-corridor.mcap
+SAMPLE := sample_runs/lab-teach.mcap
 export PYTHONHASHSEED := 0
 # one thread pool per process: OpenBLAS/OpenMP pools fight on small machines
 export OMP_NUM_THREADS := 1
 export OPENBLAS_NUM_THREADS := 1
 
-.PHONY: install test lint typecheck contracts pytest demo bench sample-runs clean
+.PHONY: install test lint typecheck contracts pytest demo bench sample-runs pictures clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -22,7 +22,7 @@ $(STAMP): pyproject.toml
 install: $(STAMP)
 
 lint: $(STAMP)
-	$(BIN)/ruff check imgnav cli tests benchmarks sample_runs
+	$(BIN)/ruff check imgnav cli tests benchmarks sample_runs docs
 
 typecheck: $(STAMP)
 	$(BIN)/mypy
@@ -35,14 +35,19 @@ pytest: $(STAMP)
 
 test: lint typecheck contracts pytest
 
-$(SAMPLE): $(STAMP) sample_runs/make_sample_runs.py
-	$(BIN)/python sample_runs/make_sample_runs.py
-
+# the sample runs are committed; this regenerates them bit for bit from fixed seeds
 sample-runs: $(STAMP)
 	$(BIN)/python sample_runs/make_sample_runs.py
 
-demo: $(SAMPLE)
+demo: $(STAMP)
+	$(BIN)/imgnav sim worlds
 	$(BIN)/imgnav session info $(SAMPLE)
+	mkdir -p out
+	$(BIN)/imgnav sim map lab --run $(SAMPLE) -o out/lab-teach-map.png
+	$(BIN)/imgnav sim render lab --pose 1.5,1.5,20 -o out/lab-view.png --mask out/lab-view-floor.png
+
+pictures: $(STAMP)
+	$(BIN)/python docs/make_pictures.py
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run.py

@@ -106,6 +106,9 @@ def _paint_walls(scene: Scene, hits: Hits, u: NDArray[np.float64], v: NDArray[np
     viewer_left = (ab[:, 0] * rel[:, 1] - ab[:, 1] * rel[:, 0]) > 0  # decals read left to right
     for w, wall in enumerate(scene.world.walls):
         on = (kinds == FaceKind.WALL) & (owners == w)
+        if wall.dado is not None and wall.dado_m > 0:
+            low = face_px[on & (v[face_px] < wall.dado_m)]
+            rgb[low] = albedo(wall.dado, u[low], v[low])
         if wall.skirting_m > 0:
             low = face_px[on & (v[face_px] < wall.skirting_m)]
             rgb[low] = wall.skirting_color

@@ -87,6 +87,8 @@ class Wall:
         skirting_m: height of the skirting board (0 for none).
         skirting_color: its albedo.
         decals: doors, posters, signs along it.
+        dado: material of the wall's lower part (tiles or panelling in corridors), or None.
+        dado_m: height of that lower part.
     """
 
     points: tuple[Point2, ...]
@@ -94,6 +96,8 @@ class Wall:
     skirting_m: float = 0.10
     skirting_color: Color = (0.25, 0.22, 0.2)
     decals: tuple[Decal, ...] = ()
+    dado: Material | None = None
+    dado_m: float = 0.0
 
 
 @dataclass(frozen=True, slots=True)

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping
+from dataclasses import replace
 from typing import TypeVar
 
 from imgnav.errors import ConfigError
@@ -138,7 +139,7 @@ def _decal(ctx: _Ctx, value: object, key: str) -> Decal:
 
 
 def _wall(ctx: _Ctx, materials: Mapping[str, Material], value: object, key: str) -> Wall:
-    data = ctx.table(value, key, ("points", "material", "skirting_m", "skirting_color", "decals"))
+    data = ctx.table(value, key, ("points", "material", "skirting_m", "skirting_color", "decals", "dado", "dado_m"))
     skirting_color = None
     if "skirting_color" in data:
         skirting_color = _color(ctx, data["skirting_color"], f"{key}.skirting_color")
@@ -146,7 +147,10 @@ def _wall(ctx: _Ctx, materials: Mapping[str, Material], value: object, key: str)
     wall = Wall(ctx.points(data.get("points"), f"{key}.points", 2), _ref(ctx, materials, data, key),
                 ctx.num(data, "skirting_m", key, 0.10), decals=decals)  # fmt: skip
     if skirting_color is not None:
-        wall = Wall(wall.points, wall.material, wall.skirting_m, skirting_color, wall.decals)
+        wall = replace(wall, skirting_color=skirting_color)
+    if "dado" in data:
+        dado = _ref(ctx, materials, {"material": data["dado"]}, f"{key}.dado")
+        wall = replace(wall, dado=dado, dado_m=ctx.num(data, "dado_m", key, 1.2))
     return wall
 
 
