@@ -90,7 +90,7 @@ class RecordRequest:
     seed: int = 0
     route: Path | None = None  # None: [M07]'s random walk
     exposure: float = 1.0
-    jpeg_quality: int = 90
+    jpeg_quality: int = 85
     params: RecordParams = field(default_factory=RecordParams)
 
 

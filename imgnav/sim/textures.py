@@ -18,6 +18,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from imgnav.errors import ShapeError
+from imgnav.sim.fixtures.books import books
+from imgnav.sim.fixtures.furniture import fabric_fixtures, laminate_fixtures, metal_fixtures
+from imgnav.sim.fixtures.walls import paint_fixtures
 from imgnav.sim.world import Color, Material, MaterialKind
 
 F32 = NDArray[np.float32]
@@ -172,7 +175,9 @@ def _carpet(m: Material, u: F32, v: F32) -> F32:
 
 def _paint(m: Material, u: F32, v: F32) -> F32:
     blotch = value_noise(u / np.float32(m.scale_m), v / np.float32(m.scale_m), m.seed, 3)
-    return _shade(m.color, 1.0 + 0.10 * blotch)
+    out = _shade(m.color, 1.0 + 0.10 * blotch)
+    paint_fixtures(out, u, v, m.seed)
+    return out
 
 
 def _concrete(m: Material, u: F32, v: F32) -> F32:
@@ -197,9 +202,13 @@ def _ceiling(m: Material, u: F32, v: F32) -> F32:
 
 
 def _laminate(m: Material, u: F32, v: F32) -> F32:
-    streak = value_noise(u * 3.0, v * 70.0, m.seed, 2)
-    cloud = value_noise(u * 1.5, v * 1.5, m.seed + 1, 2)
-    return _shade(m.color, 1.0 + 0.08 * streak + 0.05 * cloud)
+    streak = value_noise(u * 3.0, v * 70.0, m.seed, 1)
+    cloud = value_noise(u * 1.5, v * 1.5, m.seed + 1, 1)
+    warp = value_noise(u * 2.0, v * 6.0, m.seed + 2)
+    rings: F32 = np.float32(0.5) + np.float32(0.5) * np.sin(np.float32(2 * np.pi) * (v * np.float32(22.0) + 2.0 * warp))
+    out = _mix(m.color, m.color2, np.float32(0.35) * rings**3) * (1.0 + 0.12 * streak + 0.06 * cloud)[:, None]
+    laminate_fixtures(out, u, v, m.seed, m.scale_m)
+    return out
 
 
 def _fabric(m: Material, u: F32, v: F32) -> F32:
@@ -210,6 +219,7 @@ def _fabric(m: Material, u: F32, v: F32) -> F32:
     ridge = np.where(along_u, np.sin(np.float32(2 * np.pi) * fv), np.sin(np.float32(2 * np.pi) * fu)) ** 2
     heather = 0.06 * value_noise(u * 25.0, v * 25.0, m.seed, 2)
     out: F32 = _mix(m.color, m.color2, np.float32(0.2) * ridge) * (0.8 + 0.25 * ridge + heather)[:, None]
+    fabric_fixtures(out, u, v, m.seed)
     return out
 
 
@@ -222,7 +232,8 @@ def _metal(m: Material, u: F32, v: F32) -> F32:
     half = 0.003 / m.scale_m
     bevel = ((fu > half) & (fu < 2.5 * half)) | ((fv > half) & (fv < 2.5 * half))
     out[bevel] *= np.float32(1.2)
-    out[_lines(fu, half) | _lines(fv, half)] = _rgb(m.color2) * np.float32(0.6)
+    out[_lines(fu, half)] = _rgb(m.color2) * np.float32(0.6)
+    metal_fixtures(out, u, v, m.seed, m.scale_m)
     return out
 
 
@@ -236,6 +247,7 @@ _PATTERNS: dict[MaterialKind, Callable[[Material, F32, F32], F32]] = {
     MaterialKind.LAMINATE: _laminate,
     MaterialKind.FABRIC: _fabric,
     MaterialKind.METAL: _metal,
+    MaterialKind.BOOKS: lambda m, u, v: books(m.color, u, v, m.seed, m.scale_m),
 }
 
 

@@ -24,6 +24,7 @@ class MaterialKind(StrEnum):
     LAMINATE = "laminate"  # desk/cabinet tops and sides: faint streaks
     FABRIC = "fabric"  # chair upholstery: woven pattern
     METAL = "metal"  # brushed metal cabinets with panel seams
+    BOOKS = "books"  # a bookcase face: shelves scale_m apart, full of spines
 
 
 class DecalKind(StrEnum):

@@ -71,14 +71,28 @@ def test_albedo_is_deterministic_per_seed(kind: MaterialKind) -> None:
 
 
 @pytest.mark.parametrize("kind", list(MaterialKind))
-def test_albedo_has_texture_and_paint_has_least(kind: MaterialKind) -> None:
-    def contrast(k: MaterialKind) -> float:
-        lum = albedo(_material(k), *_wall_grid()) @ LUMA
-        return float(lum.std() / lum.mean())
+def test_albedo_has_texture(kind: MaterialKind) -> None:
+    lum = albedo(_material(kind), *_wall_grid()) @ LUMA
+    assert float(lum.std() / lum.mean()) > 0.015
 
-    assert contrast(kind) > 0.015
-    if kind is not MaterialKind.PAINT:
-        assert contrast(kind) > contrast(MaterialKind.PAINT)
+
+def test_paint_is_plain_between_fittings() -> None:
+    m = Material(MaterialKind.PAINT, (0.8, 0.76, 0.64), scale_m=1.5, seed=3)
+    u, v = _wall_grid(20.0, 2.5, 50)
+    lum = albedo(m, u, v) @ LUMA
+    plain = np.abs(lum / float(np.median(lum)) - 1.0) < 0.12
+    assert 0.6 < float(plain.mean()) < 0.97  # mostly bare paint, but with fittings on it
+
+
+def test_paint_fittings_vary_along_the_wall_and_by_seed() -> None:
+    def band(seed: int, u0: float) -> NDArray[np.float32]:
+        m = Material(MaterialKind.PAINT, (0.8, 0.76, 0.64), scale_m=1.5, seed=seed)
+        u, v = _wall_grid(3.0, 2.4, 50)
+        return albedo(m, u + u0, v)
+
+    first = band(3, 0.0)
+    assert not np.allclose(first, band(3, 3.0), atol=0.05)
+    assert not np.allclose(first, band(4, 0.0), atol=0.05)
 
 
 def test_albedo_rejects_mismatched_shapes() -> None:

@@ -99,7 +99,12 @@ def test_built_in_world_sizes_match_the_issue() -> None:
     assert depth <= 12.0
     assert max(width, depth) > 8.0  # a corridor, not a room
     width, depth = _size("aibo-arena")
-    assert max(width, depth) <= 5.0
+    assert max(width, depth) <= 6.0  # the room around the arena
+    pen = [o for o in load_world("aibo-arena").obstacles if o.name.startswith("pen ")]
+    xs = [x for o in pen for x, _ in o.polygon]
+    ys = [y for o in pen for _, y in o.polygon]
+    assert max(xs) - min(xs) == pytest.approx(3.7, abs=0.01)  # the arena: 3.6 m x 2.8 m inside its boards
+    assert max(ys) - min(ys) == pytest.approx(2.9, abs=0.01)
 
 
 def test_a_world_file_by_path_loads(tmp_path: Path) -> None:
