@@ -26,7 +26,7 @@ ROOT = Path(__file__).resolve().parents[1]
 POSES = {
     "lab": [Pose2D(1.5, 1.5, math.radians(20)), Pose2D(9.3, 2.2, math.radians(150))],
     "corridor-t": [Pose2D(7.5, 3.0, math.radians(90)), Pose2D(10.0, 10.5, math.radians(180))],
-    "aibo-arena": [Pose2D(0.45, 0.45, math.radians(30)), Pose2D(2.6, 1.4, math.radians(70))],
+    "aibo-arena": [Pose2D(1.65, 1.55, math.radians(30)), Pose2D(3.8, 2.6, math.radians(200))],
 }
 
 
