@@ -14,3 +14,8 @@ ImageTopic = Annotated[str | None, typer.Option("--image-topic", help="Image top
 CalibTopic = Annotated[str | None, typer.Option("--calib-topic", help="CameraInfo topic (default: by type).")]
 OdomTopic = Annotated[str | None, typer.Option("--odom-topic", help="Odometry topic (default: by type, else /tf).")]
 HeadTopic = Annotated[str | None, typer.Option("--head-topic", help="JointState topic with pan/tilt.")]
+Exposure = Annotated[float, typer.Option("--exposure", help="Global exposure gain (lighting change).")]
+Noise = Annotated[float, typer.Option("--noise", help="Gaussian pixel noise, 8-bit units.")]
+Blur = Annotated[float, typer.Option("--blur", help="Gaussian blur sigma, pixels (0: none).")]
+JpegArtefacts = Annotated[int | None, typer.Option("--jpeg", help="JPEG round trip at this quality (artefacts).")]
+RadialK1 = Annotated[float, typer.Option("--k1", help="Radial lens distortion k1 (plumb_bob; 0: none).")]

@@ -12,8 +12,9 @@ from rich.table import Table
 from imgnav.api.sim import RecordRequest, RenderRequest, list_worlds, map_to_file, record_to_file, render_to_file
 from imgnav.errors import ConfigError
 from imgnav.session import Pose2D
+from imgnav.sim.render import SensorEffects
 
-from .options import JsonFlag, OutPath
+from .options import Blur, Exposure, JpegArtefacts, JsonFlag, Noise, OutPath, RadialK1
 from .progress import progress_bar
 from .render import out, print_json
 
@@ -53,8 +54,12 @@ def render_command(
     pan: Annotated[float, typer.Option("--pan", help="Head pan, degrees, left positive.")] = 0.0,
     tilt: Annotated[float, typer.Option("--tilt", help="Head tilt, degrees, down positive.")] = 0.0,
     size: Annotated[str, typer.Option("--size", help="Image size WxH.")] = "320x240",
-    exposure: Annotated[float, typer.Option("--exposure", help="Global exposure gain.")] = 1.0,
     mask: Annotated[Path | None, typer.Option("--mask", help="Also write the true floor mask here.")] = None,
+    exposure: Exposure = 1.0,
+    noise: Noise = 1.5,
+    blur: Blur = 0.0,
+    jpeg: JpegArtefacts = None,
+    k1: RadialK1 = 0.0,
 ) -> None:
     """Render what the robot's camera sees from a pose."""
     try:
@@ -62,7 +67,8 @@ def render_command(
     except ValueError:
         msg = f"--size must be WxH, got '{size}'"
         raise ConfigError(msg) from None
-    request = RenderRequest(world, _pose(pose), pan, tilt, width, height, exposure=exposure)
+    effects = SensorEffects(exposure, noise, blur, jpeg)
+    request = RenderRequest(world, _pose(pose), pan, tilt, width, height, effects=effects, radial_k1=k1)
     print(render_to_file(request, output, mask))
 
 
@@ -83,11 +89,17 @@ def record_command(
     route: Annotated[str, typer.Option("--route", help="'random' ([M07] walk) or a CSV of x_m,y_m.")] = "random",
     steps: Annotated[int, typer.Option("--steps", help="Number of stops to photograph.")] = 20,
     seed: Annotated[int, typer.Option("--seed", help="Random seed (noise, walk).")] = 0,
-    exposure: Annotated[float, typer.Option("--exposure", help="Global exposure gain.")] = 1.0,
+    exposure: Exposure = 1.0,
+    noise: Noise = 1.5,
+    blur: Blur = 0.0,
+    jpeg: JpegArtefacts = None,
+    k1: RadialK1 = 0.0,
     json: JsonFlag = False,
 ) -> None:
     """Drive the simulated robot and record a session with ground truth."""
-    request = RecordRequest(world, steps, seed, None if route == "random" else Path(route), exposure)
+    effects = SensorEffects(exposure, noise, blur, jpeg)
+    route_file = None if route == "random" else Path(route)
+    request = RecordRequest(world, steps, seed, route_file, effects=effects, radial_k1=k1)
     with progress_bar("record", unit="frame") as progress:
         report = record_to_file(request, output, on_progress=progress)
     if json:

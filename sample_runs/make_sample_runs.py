@@ -10,13 +10,15 @@ import sys
 from pathlib import Path
 
 from imgnav.api.sim import RecordRequest, record_to_file
+from imgnav.sim.render import SensorEffects
 
 HERE = Path(__file__).resolve().parent
 ROUTES = HERE / "routes"
 
+DARKER = SensorEffects(exposure=0.75)  # the query run: same lab, other lighting
 RUNS: dict[str, RecordRequest] = {
     "lab-teach": RecordRequest("lab", stops=200, seed=1, route=ROUTES / "lab-teach.csv"),
-    "lab-query": RecordRequest("lab", stops=200, seed=2, route=ROUTES / "lab-query.csv", exposure=0.75),
+    "lab-query": RecordRequest("lab", stops=200, seed=2, route=ROUTES / "lab-query.csv", effects=DARKER),
     "corridor-t": RecordRequest("corridor-t", stops=200, seed=3, route=ROUTES / "corridor-t.csv"),
     "aibo-arena": RecordRequest("aibo-arena", stops=30, seed=4),
 }

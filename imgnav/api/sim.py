@@ -14,8 +14,8 @@ from imgnav.adapters.pose_table import read_waypoints
 from imgnav.adapters.world_files import builtin_worlds, load_world
 from imgnav.api.session import Progress
 from imgnav.errors import InputError
-from imgnav.session import HeadAngles, Pose2D
-from imgnav.sim.camera import Camera
+from imgnav.session import CameraCalibration, DistortionModel, HeadAngles, Pose2D
+from imgnav.sim.camera import DEFAULT_HFOV_RAD, Camera
 from imgnav.sim.record import RecordParams, record
 from imgnav.sim.render import SensorEffects, render_view
 from imgnav.sim.scene import Scene
@@ -32,6 +32,15 @@ class WorldSummary:
     obstacles: int
     has_station: bool
     description: str
+
+
+def _camera(width_px: int, height_px: int, radial_k1: float) -> Camera:
+    """The default 50 deg camera, with radial distortion k1 (plumb_bob) when non-zero."""
+    calib = CameraCalibration.from_fov(width_px, height_px, DEFAULT_HFOV_RAD)
+    if radial_k1 != 0.0:
+        calib = CameraCalibration(width_px, height_px, calib.K, np.array([radial_k1, 0.0, 0.0, 0.0, 0.0]),
+                                  DistortionModel.PLUMB_BOB)  # fmt: skip
+    return Camera.from_calibration(calib)
 
 
 def list_worlds() -> list[WorldSummary]:
@@ -55,17 +64,18 @@ class RenderRequest:
     width_px: int = 320
     height_px: int = 240
     camera_height_m: float = 0.40
-    exposure: float = 1.0
+    effects: SensorEffects = field(default_factory=SensorEffects)
+    radial_k1: float = 0.0
     seed: int = 0
 
 
 def render_to_file(request: RenderRequest, output: Path, mask_output: Path | None = None) -> Path:
     """Render one view to an image file (and its ground-truth floor mask, if asked)."""
     scene = Scene.from_world(load_world(request.world))
-    camera = Camera.default(request.width_px, request.height_px)
+    camera = _camera(request.width_px, request.height_px, request.radial_k1)
     head = HeadAngles(math.radians(request.pan_deg), math.radians(request.tilt_deg))
     view = render_view(scene, camera, request.pose, head, request.camera_height_m,
-                       SensorEffects(exposure=request.exposure), np.random.default_rng(request.seed))  # fmt: skip
+                       request.effects, np.random.default_rng(request.seed))  # fmt: skip
     if mask_output is not None:
         write_image(mask_output, (view.floor_mask.astype(np.uint8) * 255))
     return write_image(output, view.image)
@@ -89,7 +99,8 @@ class RecordRequest:
     stops: int = 20
     seed: int = 0
     route: Path | None = None  # None: [M07]'s random walk
-    exposure: float = 1.0
+    effects: SensorEffects = field(default_factory=SensorEffects)
+    radial_k1: float = 0.0
     jpeg_quality: int = 85
     params: RecordParams = field(default_factory=RecordParams)
 
@@ -108,7 +119,7 @@ def record_to_file(request: RecordRequest, output: Path, on_progress: Progress |
         raise InputError(msg)
     scene = Scene.from_world(load_world(request.world))
     waypoints = read_waypoints(request.route) if request.route is not None else None
-    params = replace(request.params, effects=replace(request.params.effects, exposure=request.exposure))
+    params = replace(request.params, effects=request.effects)
     per_stop = len(params.capture.floor_pans_rad) + params.capture.panorama_pans
     total = per_stop * request.stops
     meta = {"command": "sim record", "world": request.world, "seed": str(request.seed),
@@ -116,7 +127,8 @@ def record_to_file(request: RecordRequest, output: Path, on_progress: Progress |
     frames = 0
     rng = np.random.default_rng(request.seed)
     with SessionWriter(output, ImageFormat.JPEG, request.jpeg_quality, metadata=meta) as writer:
-        for frame in record(scene, Camera.default(), request.stops, rng, waypoints, params):
+        camera = _camera(320, 240, request.radial_k1)
+        for frame in record(scene, camera, request.stops, rng, waypoints, params):
             writer.write_frame(frame)
             frames += 1
             if on_progress is not None:
