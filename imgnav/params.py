@@ -29,9 +29,40 @@ class CaptureParams:
     stop_spacing_m: float = 0.50  # [S08] Alg. 1: stop every 0.5 m to capture
 
 
+# --- floor segmentation ([S08] Sect. II-A); this block is owned by imgnav/perception/floor*.py ---
+@dataclass(frozen=True, slots=True)
+class FloorParams:
+    """Floor segmentation constants; the paper's values are the defaults."""
+
+    seed_bottom_width: float = 0.6  # [S08] II-A: trapezoid at the bottom of the first view (fraction of width)
+    seed_top_width: float = 0.3  # its top edge, fraction of the image width
+    seed_height: float = 0.2  # its height, fraction of the image height
+
+
+# --- horizons and frontiers ([S08] Sect. II-B); owned by imgnav/perception/horizon.py, frontier.py ---
+@dataclass(frozen=True, slots=True)
+class HorizonParams:
+    """How a floor mask becomes a polar range plot d(theta)."""
+
+    bearing_step_rad: float = math.radians(0.5)  # resolution of the merged plot
+    range_max_m: float = 10.0  # ranges beyond this are "free as far as seen"
+
+
+@dataclass(frozen=True, slots=True)
+class FrontierParams:
+    """[S08] II-B: free intervals of the polar plot that the robot can drive into."""
+
+    min_width_rad: float = math.radians(30.0)  # [S08] II-B: c = 30 deg, the robot's passable width
+    min_range_m: float = 0.25  # [S08] II-B: D = 25 cm, the nearest floor a tilted camera sees
+    split_width_rad: float = math.radians(60.0)  # [S08] II-B: wider than 60 deg splits in two
+
+
 @dataclass(frozen=True, slots=True)
 class Params:
     """All stage parameters."""
 
     random_walk: RandomWalkParams = field(default_factory=RandomWalkParams)
     capture: CaptureParams = field(default_factory=CaptureParams)
+    floor: FloorParams = field(default_factory=FloorParams)
+    horizon: HorizonParams = field(default_factory=HorizonParams)
+    frontier: FrontierParams = field(default_factory=FrontierParams)
