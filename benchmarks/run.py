@@ -1,6 +1,7 @@
 """``make bench``: every benchmark table; each row's ratio is against a baseline of the same run.
 
-Sections: the session layer (``session_io.py``) and the simulator (``sim_render.py``).
+Sections: the session layer (``session_io.py``), the simulator (``sim_render.py``) and perception
+(``perception.py``); ``python benchmarks/run.py perception`` runs one section.
 """
 
 from __future__ import annotations
@@ -9,15 +10,19 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+import perception
 import session_io
 import sim_render
 
 
 def main() -> None:
     print(f"{'benchmark':<28} {'variant':<36} {'value':>9} {'ratio':>7}")
-    for section in (session_io, sim_render):
-        for name, variant, value, ratio in section.rows():
-            print(f"{name:<28} {variant:<36} {value:>9.4f} {ratio:>7.2f}", flush=True)
+    sections = {"session": session_io, "sim": sim_render, "perception": perception}
+    chosen = sys.argv[1:] or list(sections)
+    for name in chosen:
+        section = sections[name]
+        for row, variant, value, ratio in section.rows():
+            print(f"{row:<28} {variant:<36} {value:>9.4f} {ratio:>7.2f}", flush=True)
 
 
 if __name__ == "__main__":

@@ -25,3 +25,14 @@ def progress_bar(desc: str, unit: str = "B") -> Iterator[Callable[[int, int], No
             bar.update(done - bar.n)
 
         yield update
+
+
+@contextmanager
+def frame_counter(desc: str) -> Iterator[Callable[[str], None]]:
+    """Yield an ``on_frame(frame_id)`` callback that counts frames on a tqdm bar of unknown length."""
+    with tqdm(desc=desc, unit="frame", disable=None, leave=False) as bar:
+
+        def tick(_frame_id: str) -> None:
+            bar.update(1)
+
+        yield tick

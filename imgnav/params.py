@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from enum import StrEnum
 
 
 @dataclass(frozen=True, slots=True)
@@ -30,13 +31,57 @@ class CaptureParams:
 
 
 # --- floor segmentation ([S08] Sect. II-A); this block is owned by imgnav/perception/floor*.py ---
+class SuperpixelAlgorithm(StrEnum):
+    """``cv2.ximgproc`` over-segmentation algorithms ([S08] II-A uses graph-based segmentation, ref. [12])."""
+
+    GRAPH = "graph"  # Felzenszwalb-Huttenlocher, [S08] ref. [12]
+    SLIC = "slic"
+    SEEDS = "seeds"
+    SCAN = "scan"  # ScanSegment
+
+
 @dataclass(frozen=True, slots=True)
 class FloorParams:
-    """Floor segmentation constants; the paper's values are the defaults."""
+    """Floor segmentation constants; the paper's values are the defaults where [S08] gives them.
+
+    [S08] II-A gives the structure (superpixels, adaptive HSV histogram, Eq. 1 with an entropy
+    threshold, a Sobel texture cue, a trapezoid seed) but no numbers; the values below without a
+    citation were chosen on the simulator and checked on floor-dev (see benchmarks/floor_eval.py).
+    """
 
     seed_bottom_width: float = 0.6  # [S08] II-A: trapezoid at the bottom of the first view (fraction of width)
     seed_top_width: float = 0.3  # its top edge, fraction of the image width
     seed_height: float = 0.2  # its height, fraction of the image height
+    work_width_px: int = 160  # images are segmented at this width, the mask is scaled back (speed)
+    hist_bins_h: int = 16  # [S08] II-A: HSV histogram ([S08] ref. [13]); hue bins
+    hist_bins_s: int = 8  # saturation bins
+    hist_bins_v: int = 8  # value bins
+    entropy_scale: float = 0.5  # [S08] Eq. 1: T = entropy_scale * exp(-entropy) (rule in histogram.py)
+    score_threshold: float = 0.5  # [S08] II-A: X(S_i) above this labels S_i floor
+    adapt_rate: float = 0.3  # [S08] II-A "adaptive" histogram: weight of the new frame's floor
+    s08_superpixels: SuperpixelAlgorithm = SuperpixelAlgorithm.SEEDS  # chosen by measured IoU and speed
+    default_superpixels: SuperpixelAlgorithm = SuperpixelAlgorithm.GRAPH  # [S08] ref. [12]
+    superpixel_size_px: int = 8  # SEEDS/SLIC/ScanSegment grid step at the working resolution
+    superpixel_iterations: int = 4  # SEEDS/SLIC refinement iterations
+    graph_sigma: float = 0.5  # graph segmentation pre-smoothing ([S08] ref. [12]: sigma 0.5)
+    graph_k: float = 300.0  # its scale k, larger gives bigger segments
+    graph_min_size_px: int = 20  # its smallest segment
+    edge_threshold: float = 80.0  # [S08] II-A texture cue: Sobel magnitude of a strong edge (0..1020)
+    edge_step_px: int = 3  # [S08] II-A: texture measured "at regular intervals" along edges
+    patch_offset_px: int = 3  # patch centres this far either side of the edge, along the gradient
+    patch_radius_px: int = 2  # patches are (2r+1)^2 pixels
+    texture_rgb_threshold: float = 40.0  # [S08] II-A: mean-RGB distance that is a "large difference"
+    texture_var_ratio: float = 6.0  # [S08] II-A: intensity-variance ratio that is a "large difference"
+    blocked_agreement: float = 0.35  # seed pixels the carried model calls floor below this: blocked ahead
+    background_height: float = 0.2  # default method: background colours learned from this top band
+    background_weight: float = 0.5  # default method: prior mass of the uniform part of the background model
+    prior_strength: float = 1.0  # default method: log-odds of the vertical position prior (bottom +, top -)
+    floor_mix: float = 0.02  # default method: uniform mass mixed into the floor model (no zero likelihoods)
+    close_px: int = 3  # default method: morphological closing kernel at the working resolution (0 = off)
+    hole_max_fraction: float = 0.01  # default method: fill non-floor holes up to this fraction of the image
+    keep_connected: bool = True  # default method: keep only floor connected to the seed region
+    refit: bool = True  # default method: second pass with floor/background models refitted to pass one
+    use_texture: bool = False  # default method: apply [S08]'s texture cue as well
 
 
 # --- horizons and frontiers ([S08] Sect. II-B); owned by imgnav/perception/horizon.py, frontier.py ---

@@ -31,6 +31,7 @@ class ImageFile:
     path: Path
     image: NDArray[np.uint8]
     encoded: tuple[str, bytes] | None
+    channels: int = 3  # channels in the file (1: grey, 3: colour, 4: with alpha)
 
 
 def list_images(folder: Path) -> list[Path]:
@@ -54,12 +55,14 @@ def read_image(path: Path) -> ImageFile:
         msg = f"{path}: {err.strerror}"
         raise InputError(msg) from err
     # cv2.imdecode asserts on an empty buffer instead of returning None
-    image = cv2.imdecode(np.frombuffer(data, dtype=np.uint8), cv2.IMREAD_COLOR) if data else None
+    raw = cv2.imdecode(np.frombuffer(data, dtype=np.uint8), cv2.IMREAD_UNCHANGED) if data else None
+    channels = 1 if raw is None or raw.ndim == 2 else int(raw.shape[2])
+    image = cv2.imdecode(np.frombuffer(data, dtype=np.uint8), cv2.IMREAD_COLOR) if raw is not None else None
     if image is None:
         msg = f"{path}: not a readable image (corrupt or unsupported format)"
         raise InputError(msg)
     fmt = _KEEP_AS_IS.get(Path(path).suffix.lower())
-    return ImageFile(Path(path), image.astype(np.uint8, copy=False), (fmt, data) if fmt else None)
+    return ImageFile(Path(path), image.astype(np.uint8, copy=False), (fmt, data) if fmt else None, channels)
 
 
 def write_image(path: Path, image: NDArray[np.uint8]) -> Path:

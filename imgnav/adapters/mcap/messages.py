@@ -287,3 +287,26 @@ def base_poses_from_tf(msg: Msg, base_frames: frozenset[str]) -> list[tuple[int,
 
 def string_from_msg(msg: Msg) -> str:
     return str(_field(msg, "data"))
+
+
+def frontier_scene_msg(stamp_ns: int, frontiers: list[tuple[float, float]], frame_id: str) -> dict[str, Any]:
+    """Frontiers as a foxglove SceneUpdate: an arrow and a label per (bearing_rad, distance_m)."""
+    stamp = _ros_time(stamp_ns)
+    arrows, texts = [], []
+    for i, (bearing, distance) in enumerate(frontiers):
+        length = float(min(distance, 3.0)) if np.isfinite(distance) else 3.0
+        q = {"x": 0.0, "y": 0.0, "z": float(np.sin(bearing / 2.0)), "w": float(np.cos(bearing / 2.0))}
+        pose = {"position": {"x": 0.0, "y": 0.0, "z": 0.05}, "orientation": q}
+        colour = {"r": 0.1, "g": 0.3, "b": 1.0, "a": 1.0}
+        arrows.append({"pose": pose, "shaft_length": length * 0.85, "shaft_diameter": 0.03,
+                       "head_length": length * 0.15, "head_diameter": 0.08, "color": colour})  # fmt: skip
+        tip = {"x": length * float(np.cos(bearing)), "y": length * float(np.sin(bearing)), "z": 0.2}
+        texts.append({"pose": {"position": tip, "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}},
+                      "billboard": True, "font_size": 14.0, "scale_invariant": True, "color": colour,
+                      "text": f"frontier {i}"})  # fmt: skip
+    entity = {
+        "timestamp": stamp, "frame_id": frame_id, "id": "frontiers", "lifetime": {"sec": 0, "nanosec": 0},
+        "frame_locked": True, "metadata": [], "arrows": arrows, "cubes": [], "spheres": [], "cylinders": [],
+        "lines": [], "triangles": [], "texts": texts, "models": [],
+    }  # fmt: skip
+    return {"deletions": [{"timestamp": stamp, "type": 1, "id": ""}], "entities": [entity]}

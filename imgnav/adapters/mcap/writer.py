@@ -11,14 +11,16 @@ from typing import Any
 
 import cv2
 import mcap.exceptions
+import numpy as np
 from mcap.records import Schema
 from mcap.writer import CompressionType
 from mcap_ros2.writer import Writer as Ros2Writer
+from numpy.typing import NDArray
 
 from imgnav import __version__
 from imgnav.adapters.mcap import messages, topics
 from imgnav.errors import SessionError
-from imgnav.session import CameraCalibration, Frame
+from imgnav.session import CameraCalibration, Frame, PolarRange
 
 _MSGDEFS = resources.files("imgnav.adapters.mcap") / "msgdefs"
 
@@ -162,6 +164,22 @@ class SessionWriter:
         if truth.ranges is not None:
             msg_scan = messages.laser_scan_msg(t, truth.ranges, topics.BASE_FRAME)
             self.write_message(topics.TRUTH_RANGE_TOPIC, "sensor_msgs/msg/LaserScan", msg_scan, t)
+
+    def write_floor_mask(self, stamp_ns: int, mask: NDArray[np.bool_], topic: str = "/imgnav/floor_mask") -> None:
+        """A segmentation result as a mono8 image (255 = floor), stamped like its camera frame."""
+        self.write_message(topic, "sensor_msgs/msg/Image", messages.mask_image_msg(stamp_ns, mask, "camera_optical"),
+                           stamp_ns)  # fmt: skip
+
+    def write_polar(self, stamp_ns: int, polar: PolarRange, topic: str = "/imgnav/polar") -> None:
+        """A polar range plot as a LaserScan in base_link (unknown bearings become NaN)."""
+        msg = messages.laser_scan_msg(stamp_ns, polar, topics.BASE_FRAME)
+        self.write_message(topic, "sensor_msgs/msg/LaserScan", msg, stamp_ns)
+
+    def write_frontiers(self, stamp_ns: int, frontiers: list[tuple[float, float]],
+                        topic: str = "/imgnav/frontiers") -> None:  # fmt: skip
+        """Frontiers (bearing_rad, distance_m) as a foxglove SceneUpdate in base_link."""
+        msg = messages.frontier_scene_msg(stamp_ns, frontiers, topics.BASE_FRAME)
+        self.write_message(topic, "foxglove_msgs/msg/SceneUpdate", msg, stamp_ns)
 
     def close(self) -> Path:
         """Finish the file, fsync it and move it to its final name; returns that name."""

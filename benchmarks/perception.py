@@ -1,0 +1,66 @@
+"""Perception speed: segment + horizons + frontiers per frame, medians, one core.
+
+Targets (issue 4): <= 33 ms per 640x480 frame and <= 10 ms per 320x240 frame. Frames are the
+floor views of the lab-teach sample run (scaled up for 640x480); the ratio is against 320x240.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from imgnav.adapters.mcap import open_session
+from imgnav.params import Params
+from imgnav.perception.floor import FloorMethod, FloorModel, segment_floor
+from imgnav.perception.frontier import detect_frontiers
+from imgnav.perception.horizon import polar_from_mask
+from imgnav.session import CameraCalibration, Frame
+
+Row = tuple[str, str, float, float]
+RUN = Path(__file__).resolve().parents[1] / "sample_runs" / "lab-teach.mcap"
+
+
+def _scaled(frame: Frame, factor: int) -> tuple[np.ndarray, CameraCalibration]:
+    calib = frame.calibration
+    assert calib is not None
+    if factor == 1:
+        return frame.image, calib
+    K = calib.K.copy()
+    K[:2] *= factor
+    K[0, 2] = (calib.cx + 0.5) * factor - 0.5
+    K[1, 2] = (calib.cy + 0.5) * factor - 0.5
+    image = cv2.resize(frame.image, None, fx=factor, fy=factor, interpolation=cv2.INTER_LINEAR)
+    return image, CameraCalibration(calib.width_px * factor, calib.height_px * factor, K, calib.D,
+                                    calib.distortion_model)  # fmt: skip
+
+
+def _median_ms(frames: list[Frame], factor: int, method: FloorMethod) -> float:
+    params = Params()
+    model: FloorModel | None = None
+    times = []
+    for frame in frames:
+        image, calib = _scaled(frame, factor)
+        assert frame.head is not None
+        t0 = time.perf_counter()
+        result = segment_floor(image, model, params.floor, method)
+        polar = polar_from_mask(result.mask, calib, frame.head, 0.40, params.horizon)
+        detect_frontiers(polar, params.frontier)
+        times.append(time.perf_counter() - t0)
+        model = result.model
+    return 1000.0 * float(np.median(times[3:]))  # the first frames warm caches
+
+
+def rows() -> list[Row]:
+    cv2.setNumThreads(1)
+    frames = [f for f in open_session(RUN).frames() if f.head is not None and f.head.tilt_rad > 0.1][:60]
+    out: list[Row] = []
+    for method in (FloorMethod.DEFAULT, FloorMethod.S08):
+        small = _median_ms(frames, 1, method)
+        big = _median_ms(frames, 2, method)
+        target_small, target_big = ("<= 10", "<= 33") if method is FloorMethod.DEFAULT else ("", "")
+        out.append((f"perceive 320x240 {method}", f"median ms/frame {target_small}".rstrip(), small, 1.0))
+        out.append((f"perceive 640x480 {method}", f"median ms/frame {target_big}".rstrip(), big, big / small))
+    return out

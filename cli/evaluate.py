@@ -1,0 +1,89 @@
+"""``imgnav eval``: scores against ground truth."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.table import Table
+
+from imgnav.adapters.config_files import load_robot_profile
+from imgnav.api.evaluate import SegmentEval, eval_horizons_session, eval_segment_images, eval_segment_session
+from imgnav.api.perception import HorizonOptions, SegmentOptions
+from imgnav.errors import ConfigError, ExitCode
+from imgnav.perception.floor import FloorMethod
+from imgnav.session import RobotProfile
+
+from .options import JsonFlag
+from .progress import frame_counter
+from .render import out, print_json, print_problem
+
+app = typer.Typer(help="Score segmentation and horizons against ground truth.", no_args_is_help=True)
+Method = Annotated[FloorMethod, typer.Option("--method", help="Floor segmentation: default, or s08.")]
+
+
+def _print_segment(result: SegmentEval) -> None:
+    s = result.summary
+    print(f"method {result.method}: {s.frames} frames, mean IoU {s.mean_iou:.3f}, "
+          f"precision {s.mean_precision:.3f}, recall {s.mean_recall:.3f}")  # fmt: skip
+    if len(s.per_clip_iou) > 1:
+        table = Table("clip", "frames", "mean IoU")
+        for clip, iou in s.per_clip_iou.items():
+            table.add_row(clip, str(s.per_clip_frames[clip]), f"{iou:.3f}")
+        out.print(table)
+    for path in result.worst:
+        print(f"worst: {path}")
+
+
+@app.command("segment")
+def segment_command(
+    session: Annotated[Path | None, typer.Argument(help="A session with /ground_truth/floor_mask.")] = None,
+    images: Annotated[Path | None, typer.Option("--images", help="Folder of photos (with --masks).")] = None,
+    masks: Annotated[Path | None, typer.Option("--masks", help="Folder of masks NAME.png, 255 = floor.")] = None,
+    method: Method = FloorMethod.DEFAULT,
+    all_views: Annotated[bool, typer.Option("--all-views", help="Score zero-tilt views too.")] = False,
+    worst: Annotated[int, typer.Option("--worst", help="Write overlays of the N worst frames.")] = 0,
+    worst_dir: Annotated[Path, typer.Option("--worst-dir", help="Folder for those overlays.")] = Path("out/worst"),
+    json: JsonFlag = False,
+) -> None:
+    """Per-frame and mean IoU, precision and recall; per-clip means when frame ids share a prefix."""
+    options = SegmentOptions(method, floor_views_only=not all_views)
+    with frame_counter("eval") as tick:
+        if session is not None:
+            result = eval_segment_session(session, options, worst_dir if worst else None, worst, tick)
+        elif images is not None and masks is not None:
+            result = eval_segment_images(images, masks, options, worst_dir if worst else None, worst, tick)
+        else:
+            msg = "pass a SESSION, or --images DIR and --masks DIR"
+            raise ConfigError(msg)
+    if json:
+        print_json(result)
+    else:
+        _print_segment(result)
+    for failure in result.failures:
+        print_problem("error", failure.message)
+    if result.failures:
+        raise typer.Exit(int(ExitCode.PARTIAL))
+
+
+@app.command("horizons")
+def horizons_command(
+    session: Annotated[Path, typer.Argument(help="A session with /ground_truth/range.")],
+    robot: Annotated[Path | None, typer.Option("--robot", help="Robot profile TOML.")] = None,
+    method: Method = FloorMethod.DEFAULT,
+    near: Annotated[float, typer.Option("--near", help="Relative errors within this range, m.")] = 3.0,
+    json: JsonFlag = False,
+) -> None:
+    """Range error (median absolute, relative within 3 m) and frontier precision/recall vs the truth."""
+    profile = load_robot_profile(robot) if robot is not None else RobotProfile()
+    options = HorizonOptions(profile, None, SegmentOptions(method, floor_views_only=True))
+    with frame_counter("eval") as tick:
+        result = eval_horizons_session(session, options, near, tick)
+    if json:
+        print_json(result)
+        return
+    print(f"{result.stops} stops: median |range error| {result.median_abs_error_m:.3f} m, "
+          f"median relative error within {result.near_m:.0f} m {result.median_rel_error_near:.1%}, "
+          f"frontier precision {result.frontier_precision:.2f} recall {result.frontier_recall:.2f} "
+          f"({result.frontiers_predicted} found, {result.frontiers_expected} true)")  # fmt: skip

@@ -1,0 +1,164 @@
+"""``imgnav eval``: score segmentation and horizons against ground truth (simulator or labelled photos)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from imgnav.adapters.frame_sources import InputFailure
+from imgnav.adapters.image_files import list_images, read_image, write_image
+from imgnav.adapters.mcap import open_session
+from imgnav.api.perception import HorizonOptions, OnFrame, SegmentOptions, group_stops, polar_items
+from imgnav.errors import ImgnavError, InputError
+from imgnav.evaluation.masks import MaskScore, MaskSummary, score_mask, summarise_masks
+from imgnav.evaluation.ranges import match_frontiers, range_errors, visible_truth
+from imgnav.perception.floor import FloorModel, segment_floor
+from imgnav.perception.frontier import detect_frontiers
+from imgnav.perception.horizon import merge_polar, polar_from_mask
+from imgnav.perception.overlay import overlay_floor
+from imgnav.session import Frame, PolarRange
+
+
+@dataclass(frozen=True, slots=True)
+class SegmentEval:
+    """``eval segment``: per-frame scores and their summary."""
+
+    method: str
+    summary: MaskSummary
+    scores: tuple[MaskScore, ...]
+    failures: tuple[InputFailure, ...]
+    worst: tuple[Path, ...]  # overlays of the worst frames, when asked for
+
+
+def _worst_overlays(out: Path | None, count: int, scored: list[tuple[MaskScore, Frame, np.ndarray, np.ndarray]]
+                    ) -> tuple[Path, ...]:  # fmt: skip
+    if out is None or count <= 0:
+        return ()
+    paths: list[Path] = []
+    for score, frame, mask, truth in sorted(scored, key=lambda t: t[0].iou)[:count]:
+        picture = overlay_floor(frame.image, mask, label=f"{frame.frame_id} IoU {score.iou:.2f}")
+        edges = truth ^ np.roll(truth, 1, axis=0)  # the true boundary, in yellow
+        picture[edges] = (0, 255, 255)
+        paths.append(write_image(out / f"worst-{len(paths):02d}-{frame.frame_id}.jpg", picture))
+    return tuple(paths)
+
+
+def eval_segment_session(session: Path, options: SegmentOptions, worst_out: Path | None = None, worst: int = 0,
+                         on_frame: OnFrame | None = None) -> SegmentEval:  # fmt: skip
+    """Score the floor masks of a session's frames that carry a true mask (floor views by default)."""
+    model: FloorModel | None = None
+    scores: list[MaskScore] = []
+    kept: list[tuple[MaskScore, Frame, np.ndarray, np.ndarray]] = []
+    for frame in open_session(session, options.selection).frames():
+        truth = frame.truth.floor_mask if frame.truth is not None else None
+        if truth is None or (options.floor_views_only and frame.head is not None and frame.head.tilt_rad <= 0.0175):
+            continue
+        result = segment_floor(frame.image, None if options.independent else model, options.params.floor,
+                               options.method)  # fmt: skip
+        model = result.model
+        score = score_mask(result.mask, truth, frame.frame_id)
+        scores.append(score)
+        if worst_out is not None:
+            kept.append((score, frame, result.mask, truth))
+        if on_frame is not None:
+            on_frame(frame.frame_id)
+    if not scores:
+        msg = f"{session}: no frame has a true floor mask (/ground_truth/floor_mask); record with 'imgnav sim record'"
+        raise InputError(msg)
+    summary = summarise_masks(scores, clip=lambda _fid: session.stem)
+    return SegmentEval(str(options.method), summary, tuple(scores), (), _worst_overlays(worst_out, worst, kept))
+
+
+def eval_segment_images(images: Path, masks: Path, options: SegmentOptions, worst_out: Path | None = None,
+                        worst: int = 0, on_frame: OnFrame | None = None) -> SegmentEval:  # fmt: skip
+    """Score photos against labelled masks (MASKS/NAME.png, 255 = floor), each photo on its own."""
+    scores: list[MaskScore] = []
+    failures: list[InputFailure] = []
+    kept: list[tuple[MaskScore, Frame, np.ndarray, np.ndarray]] = []
+    for path in list_images(images):
+        try:
+            photo = read_image(path)
+            label = next((p for p in (masks / f"{path.stem}.png", masks / path.name) if p.exists()), None)
+            if label is None:
+                msg = f"{path.name}: no mask {path.stem}.png in {masks}"
+                raise InputError(msg)
+            truth = read_image(label).image[:, :, 0] > 127
+            result = segment_floor(photo.image, None, options.params.floor, options.method)
+            score = score_mask(result.mask, truth, path.stem)
+        except ImgnavError as err:
+            failures.append(InputFailure(str(path), str(err)))
+            continue
+        scores.append(score)
+        if worst_out is not None:
+            kept.append((score, Frame(path.stem, 0, photo.image), result.mask, truth))
+        if on_frame is not None:
+            on_frame(path.stem)
+    summary = summarise_masks(scores)
+    return SegmentEval(
+        str(options.method), summary, tuple(scores), tuple(failures), _worst_overlays(worst_out, worst, kept)
+    )
+
+
+@dataclass(frozen=True, slots=True)
+class HorizonEval:
+    """``eval horizons``: range errors and frontier precision/recall over a session's stops."""
+
+    stops: int
+    median_abs_error_m: float
+    median_rel_error_near: float
+    near_m: float
+    frontier_precision: float
+    frontier_recall: float
+    frontiers_predicted: int
+    frontiers_expected: int
+
+
+def _visible_max(frame: Frame, options: HorizonOptions) -> PolarRange:
+    """The farthest floor each column of this view can see: its top row projected on the floor."""
+    assert frame.calibration is not None and frame.head is not None
+    w = frame.calibration.width_px
+    mask = np.zeros((frame.calibration.height_px, w), dtype=bool)
+    mask[1:, :] = True  # floor up to (not including) the top row: the boundary is the top row
+    return polar_from_mask(mask, frame.calibration, frame.head, options.robot.camera_height_m,
+                           options.segment.params.horizon)  # fmt: skip
+
+
+def eval_horizons_session(session: Path, options: HorizonOptions, near_m: float = 3.0,
+                          on_frame: OnFrame | None = None) -> HorizonEval:  # fmt: skip
+    """Predicted polar plots and frontiers per stop against those of the true ranges."""
+    failures: list[InputFailure] = []
+    params = options.segment.params
+    abs_err: list[np.ndarray] = []
+    rel_err: list[np.ndarray] = []
+    tp = n_pred = n_true = stops = 0
+    for stop in group_stops(polar_items([session], options, failures, on_frame)):
+        truths = [f.truth.ranges for f in stop.frames if f.truth is not None and f.truth.ranges is not None]
+        if len(truths) != len(stop.frames):
+            continue
+        predicted = merge_polar(stop.plots, params.horizon)
+        visible = merge_polar([_visible_max(f, options) for f in stop.frames], params.horizon)
+        truth = visible_truth(merge_polar(truths, params.horizon), visible)
+        errors = range_errors(predicted, truth, near_m)
+        abs_err.append(errors.absolute_m)
+        rel_err.append(errors.relative_near)
+        match = match_frontiers(detect_frontiers(predicted, params.frontier), detect_frontiers(truth, params.frontier))
+        tp, n_pred, n_true, stops = (
+            tp + match.true_positives,
+            n_pred + match.predicted,
+            n_true + match.expected,
+            stops + 1,
+        )
+    if failures:
+        raise InputError(failures[0].message)
+    if stops == 0:
+        msg = f"{session}: no stop with true ranges (/ground_truth/range); record one with 'imgnav sim record'"
+        raise InputError(msg)
+    a, r = np.concatenate(abs_err), np.concatenate(rel_err)
+    return HorizonEval(stops, float(np.median(a)) if a.size else float("nan"),
+                       float(np.median(r)) if r.size else float("nan"), near_m,
+                       tp / n_pred if n_pred else 1.0, tp / n_true if n_true else 1.0, n_pred, n_true)  # fmt: skip
+
+
+__all__ = ["HorizonEval", "SegmentEval", "eval_horizons_session", "eval_segment_images", "eval_segment_session"]

@@ -1,0 +1,245 @@
+"""Perception tools: ``segment`` (floor masks) and ``horizons`` (polar plots and frontiers).
+
+Inputs are image files, folders and MCAP sessions; a bad input is reported and skipped, the
+others are still processed. The floor model adapts frame to frame within a session or folder.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from imgnav.adapters.frame_sources import InputFailure, SourcedFrame, iter_inputs
+from imgnav.adapters.image_files import write_image
+from imgnav.adapters.mcap import ImageFormat, SessionWriter, TopicSelection
+from imgnav.errors import ImgnavError
+from imgnav.params import Params
+from imgnav.perception.floor import FloorMethod, FloorModel, FloorResult, segment_floor
+from imgnav.perception.frontier import Frontier, detect_frontiers
+from imgnav.perception.horizon import merge_polar, polar_from_mask
+from imgnav.perception.overlay import overlay_floor
+from imgnav.perception.polar_plot import draw_polar
+from imgnav.session import CameraCalibration, Frame, HeadAngles, PolarRange, RobotProfile
+
+OnFrame = Callable[[str], None]  # called with each frame id as it is done
+
+
+@dataclass(frozen=True, slots=True)
+class SegmentOptions:
+    """How ``segment`` runs."""
+
+    method: FloorMethod = FloorMethod.DEFAULT
+    params: Params = field(default_factory=Params)
+    independent: bool = False  # start a fresh floor model for every frame (unrelated photos)
+    floor_views_only: bool = False  # in sessions, only frames whose head is tilted down
+    selection: TopicSelection | None = None
+    results_mcap: Path | None = None  # also write the results into this MCAP
+
+
+@dataclass(frozen=True, slots=True)
+class FrameSegmentation:
+    """One frame's result."""
+
+    frame_id: str
+    source: str
+    width: int
+    height: int
+    floor_fraction: float
+    confidence: float
+    blocked: bool
+    mask: Path
+    overlay: Path
+
+
+@dataclass(frozen=True, slots=True)
+class SegmentReport:
+    output: Path
+    frames: tuple[FrameSegmentation, ...]
+    failures: tuple[InputFailure, ...]
+
+
+def _is_floor_view(frame: Frame) -> bool:
+    return frame.head is None or frame.head.tilt_rad > math.radians(1.0)
+
+
+class _Models:
+    """Floor models carried per input (a session or a folder is one sequence)."""
+
+    def __init__(self, independent: bool) -> None:
+        self._independent = independent
+        self._source = ""
+        self._model: FloorModel | None = None
+
+    def segment(self, item: SourcedFrame, options: SegmentOptions) -> FloorResult:
+        if self._independent or item.source != self._source:
+            self._model, self._source = None, item.source
+        result = segment_floor(item.frame.image, self._model, options.params.floor, options.method)
+        self._model = result.model
+        return result
+
+
+def _frames(inputs: list[Path], options: SegmentOptions, calib: CameraCalibration | None,
+            failures: list[InputFailure]) -> Iterator[SourcedFrame]:  # fmt: skip
+    for item in iter_inputs(inputs, options.selection, calib):
+        if isinstance(item, InputFailure):
+            failures.append(item)
+        elif not options.floor_views_only or _is_floor_view(item.frame):
+            yield item
+
+
+def segment_inputs(inputs: list[Path], output: Path, options: SegmentOptions | None = None,
+                   on_frame: OnFrame | None = None) -> SegmentReport:  # fmt: skip
+    """Segment the floor in every frame; write OUT/masks/FRAME.png and OUT/overlays/FRAME.jpg."""
+    opts = options or SegmentOptions()
+    failures: list[InputFailure] = []
+    done: list[FrameSegmentation] = []
+    models = _Models(opts.independent)
+    writer = SessionWriter(opts.results_mcap, ImageFormat.JPEG, 90) if opts.results_mcap else None
+    try:
+        for item in _frames(inputs, opts, None, failures):
+            frame = item.frame
+            try:
+                result = models.segment(item, opts)
+            except ImgnavError as err:
+                failures.append(InputFailure(f"{item.source} [{frame.frame_id}]", str(err)))
+                continue
+            done.append(_write_segmentation(output, item, result))
+            if writer is not None:
+                writer.write_frame(frame)
+                writer.write_floor_mask(frame.stamp_ns, result.mask)
+            if on_frame is not None:
+                on_frame(frame.frame_id)
+    finally:
+        if writer is not None:
+            writer.close()
+    return SegmentReport(Path(output), tuple(done), tuple(failures))
+
+
+def _write_segmentation(output: Path, item: SourcedFrame, result: FloorResult) -> FrameSegmentation:
+    frame = item.frame
+    h, w = result.mask.shape
+    mask_path = write_image(Path(output) / "masks" / f"{frame.frame_id}.png", result.mask.astype(np.uint8) * 255)
+    picture = overlay_floor(frame.image, result.mask, result.blocked, frame.frame_id)
+    overlay_path = write_image(Path(output) / "overlays" / f"{frame.frame_id}.jpg", picture)
+    fraction = float(np.count_nonzero(result.mask)) / float(h * w)
+    return FrameSegmentation(frame.frame_id, item.source, w, h, fraction, result.confidence, result.blocked,
+                             mask_path, overlay_path)  # fmt: skip
+
+
+@dataclass(frozen=True, slots=True)
+class StopHorizon:
+    """The merged polar plot of one stop's floor views and its frontiers."""
+
+    stop: int
+    source: str
+    frame_ids: tuple[str, ...]
+    polar: PolarRange
+    frontiers: tuple[Frontier, ...]
+    picture: Path
+
+
+@dataclass(frozen=True, slots=True)
+class HorizonReport:
+    output: Path
+    stops: tuple[StopHorizon, ...]
+    failures: tuple[InputFailure, ...]
+
+
+@dataclass
+class _Stop:
+    source: str
+    key: tuple[float, float, float] | None
+    frames: list[Frame] = field(default_factory=list)
+    plots: list[PolarRange] = field(default_factory=list)
+    masks: list[np.ndarray] = field(default_factory=list)
+
+
+def _stop_key(frame: Frame) -> tuple[float, float, float] | None:
+    o = frame.odom
+    return None if o is None else (round(o.x_m, 3), round(o.y_m, 3), round(o.yaw_rad, 3))
+
+
+def group_stops(items: Iterator[tuple[SourcedFrame, FloorResult, PolarRange]]) -> Iterator[_Stop]:
+    """Group consecutive floor views taken at one pose (same odometry) into stops."""
+    current: _Stop | None = None
+    for item, result, polar in items:
+        key = _stop_key(item.frame)
+        if current is None or item.source != current.source or key is None or key != current.key:
+            if current is not None:
+                yield current
+            current = _Stop(item.source, key)
+        current.frames.append(item.frame)
+        current.plots.append(polar)
+        current.masks.append(result.mask)
+    if current is not None:
+        yield current
+
+
+@dataclass(frozen=True, slots=True)
+class HorizonOptions:
+    """How ``horizons`` runs: segmentation options plus the robot and, for images, a calibration."""
+
+    robot: RobotProfile = field(default_factory=RobotProfile)
+    calibration: CameraCalibration | None = None
+    segment: SegmentOptions = field(default_factory=lambda: SegmentOptions(floor_views_only=True))
+
+
+def polar_items(inputs: list[Path], opts: HorizonOptions, failures: list[InputFailure],
+                 on_frame: OnFrame | None) -> Iterator[tuple[SourcedFrame, FloorResult, PolarRange]]:  # fmt: skip
+    models = _Models(opts.segment.independent)
+    uncalibrated: set[str] = set()
+    for item in _frames(inputs, opts.segment, opts.calibration, failures):
+        frame = item.frame
+        calib = frame.calibration or opts.calibration
+        if calib is None:
+            if item.source not in uncalibrated:
+                uncalibrated.add(item.source)
+                msg = f"{item.source}: no camera calibration; pass --calib with a camera_info or OpenCV YAML"
+                failures.append(InputFailure(item.source, msg))
+            continue
+        head = frame.head or HeadAngles(0.0, opts.robot.floor_tilt_rad)
+        try:
+            result = models.segment(item, opts.segment)
+            polar = polar_from_mask(result.mask, calib, head, opts.robot.camera_height_m, opts.segment.params.horizon)
+        except ImgnavError as err:
+            failures.append(InputFailure(f"{item.source} [{frame.frame_id}]", str(err)))
+            continue
+        if on_frame is not None:
+            on_frame(frame.frame_id)
+        yield item, result, polar
+
+
+def horizons_inputs(inputs: list[Path], output: Path, options: HorizonOptions | None = None,
+                    on_frame: OnFrame | None = None) -> HorizonReport:  # fmt: skip
+    """Polar plot d(theta) and frontiers per stop ([S08] II-B); OUT/polar/STOP.png for each."""
+    opts = options or HorizonOptions()
+    failures: list[InputFailure] = []
+    stops: list[StopHorizon] = []
+    results = opts.segment.results_mcap
+    writer = SessionWriter(results, ImageFormat.JPEG, 90) if results is not None else None
+    try:
+        for index, stop in enumerate(group_stops(polar_items(inputs, opts, failures, on_frame))):
+            polar = merge_polar(stop.plots, opts.segment.params.horizon)
+            frontiers = tuple(detect_frontiers(polar, opts.segment.params.frontier, 0.0))
+            picture = write_image(Path(output) / "polar" / f"{index:04d}.png", draw_polar(polar, list(frontiers)))
+            ids = tuple(f.frame_id for f in stop.frames)
+            stops.append(StopHorizon(index, stop.source, ids, polar, frontiers, picture))
+            if writer is not None:
+                _write_stop(writer, stop, polar, frontiers)
+    finally:
+        if writer is not None:
+            writer.close()
+    return HorizonReport(Path(output), tuple(stops), tuple(failures))
+
+
+def _write_stop(writer: SessionWriter, stop: _Stop, polar: PolarRange, frontiers: tuple[Frontier, ...]) -> None:
+    for frame, mask in zip(stop.frames, stop.masks, strict=True):
+        writer.write_frame(frame)
+        writer.write_floor_mask(frame.stamp_ns, mask)
+    t = stop.frames[-1].stamp_ns
+    writer.write_polar(t, polar)
+    writer.write_frontiers(t, [(f.bearing_rad, f.distance_m) for f in frontiers])

@@ -1,0 +1,1 @@
+"""Scores against ground truth: floor masks (IoU, precision, recall), ranges and frontiers."""

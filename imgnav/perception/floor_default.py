@@ -1,0 +1,143 @@
+"""The default floor segmentation: [S08] Sect. II-A with a background model and spatial clean-up.
+
+Built on the [S08] pipeline (superpixels, adaptive HSV histogram from the seed trapezoid) with
+what measured better on the simulator and floor-dev (ablation in ``benchmarks/floor_eval.py``):
+
+* a background colour model, learned on a first view from the top band of the image (pixels
+  the floor model does not already explain) and afterwards from the non-floor of earlier
+  frames, so a superpixel is floor when its mean log-likelihood ratio floor / background,
+  plus a soft vertical position prior (floor is likelier low in a tilted view), is positive,
+  instead of [S08]'s fixed Eq. 1 threshold;
+* graph-based superpixels ([S08] ref. [12]);
+* a second pass with both models refitted to the first pass;
+* the floor kept only where connected to the seed region, closed morphologically, and small
+  holes filled.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+from numpy.typing import NDArray
+
+from imgnav.params import FloorParams
+from imgnav.perception.floor_model import FloorModel, FloorResult
+from imgnav.perception.floor_seed import full_mask, seed_check, seed_mask, work_image
+from imgnav.perception.histogram import (
+    blend_histograms,
+    entropy_threshold,
+    histogram_from_bins,
+    hsv_bins_from_image,
+    n_bins,
+)
+from imgnav.perception.superpixels import superpixels_from_image
+from imgnav.perception.texture import non_floor_from_texture, texture_boundaries
+
+
+def segment_floor_default(image_bgr: NDArray[np.uint8], model: FloorModel, params: FloorParams) -> FloorResult:
+    """Segment the floor with the default method (see the module docstring).
+
+    Args:
+        image_bgr: (H, W, 3) uint8 BGR image (already validated).
+        model: the carried model; ``frames == 0`` initialises it from the seed and the top band.
+        params: floor parameters.
+
+    Returns:
+        The (H, W) floor mask, confidence, blocked flag and the adapted model (the carried
+        model unchanged when blocked).
+    """
+    small = work_image(image_bgr, params)
+    labels, n = superpixels_from_image(small, params, params.default_superpixels)
+    bins = hsv_bins_from_image(small, params)
+    seed = seed_mask(labels.shape, params)
+    check = seed_check(small, bins, seed, model, params)
+    first = model.frames == 0
+    floor_hist = histogram_from_bins(bins[seed], n_bins(params)) if first else model.floor_hist
+    background_hist = _first_background(bins, floor_hist, params) if first else model.background_hist
+    seeded = np.zeros(n, dtype=bool) if check.blocked else _seed_segments(labels, seed, n)
+    floor = _classify(floor_hist, background_hist, bins, labels, n, params) | seeded
+    if params.refit:
+        refit_floor = histogram_from_bins(bins[floor[labels]], n_bins(params))
+        refit_background = histogram_from_bins(bins[~floor[labels]], n_bins(params))
+        floor = _classify(refit_floor, refit_background, bins, labels, n, params) | seeded
+    if params.use_texture:
+        floor &= ~non_floor_from_texture(texture_boundaries(small, labels, params), floor)
+    mask_small = _clean(floor[labels], seed, params)
+    mask = full_mask(mask_small, image_bgr.shape[:2])
+    if check.blocked:
+        return FloorResult(mask=mask, confidence=check.agreement, blocked=True, model=model)
+    new_floor = histogram_from_bins(bins[mask_small], n_bins(params))
+    new_background = histogram_from_bins(bins[~mask_small], n_bins(params))
+    if not first:
+        new_floor = blend_histograms(model.floor_hist, new_floor, params.adapt_rate)
+        new_background = blend_histograms(model.background_hist, new_background, params.adapt_rate)
+    new_model = FloorModel(floor_hist=new_floor, background_hist=new_background, frames=model.frames + 1)
+    return FloorResult(mask=mask, confidence=check.agreement, blocked=False, model=new_model)
+
+
+def _first_background(bins: NDArray[np.intp], floor_hist: NDArray[np.float64], params: FloorParams) -> NDArray[np.float64]:
+    """Background colours of a first view: the top band's pixels that the floor histogram does not explain."""
+    band = bins[: max(1, round(bins.shape[0] * params.background_height))]
+    T = entropy_threshold(floor_hist, params.entropy_scale)
+    return histogram_from_bins(band[floor_hist[band] <= T], n_bins(params))
+
+
+def _classify(
+    floor_hist: NDArray[np.float64],
+    background_hist: NDArray[np.float64],
+    bins: NDArray[np.intp],
+    labels: NDArray[np.int32],
+    n: int,
+    params: FloorParams,
+) -> NDArray[np.bool_]:
+    """Superpixels whose mean log-likelihood ratio floor/background plus the position prior is positive."""
+    uniform = 1.0 / n_bins(params)
+    floor_p = (1.0 - params.floor_mix) * floor_hist + params.floor_mix * uniform
+    background_p = (1.0 - params.background_weight) * background_hist + params.background_weight * uniform
+    ratio = np.log(floor_p / background_p)[bins]
+    sizes = np.maximum(np.bincount(labels.ravel(), minlength=n), 1)
+    mean_ratio = np.bincount(labels.ravel(), weights=ratio.ravel(), minlength=n) / sizes
+    rows = np.broadcast_to(np.arange(labels.shape[0], dtype=np.float64)[:, None], labels.shape)
+    centre_row = np.bincount(labels.ravel(), weights=rows.ravel(), minlength=n) / sizes
+    prior = params.prior_strength * (2.0 * (centre_row + 0.5) / labels.shape[0] - 1.0)
+    out: NDArray[np.bool_] = mean_ratio + prior > 0.0
+    return out
+
+
+def _seed_segments(labels: NDArray[np.int32], seed: NDArray[np.bool_], n: int) -> NDArray[np.bool_]:
+    """Superpixels lying mostly inside the seed trapezoid."""
+    inside = np.bincount(labels[seed], minlength=n)
+    sizes = np.bincount(labels.ravel(), minlength=n)
+    out: NDArray[np.bool_] = inside * 2 > sizes
+    return out
+
+
+def _clean(mask: NDArray[np.bool_], seed: NDArray[np.bool_], params: FloorParams) -> NDArray[np.bool_]:
+    """Close, keep what touches the seed region (else the bottom rows), fill small holes."""
+    out = mask.astype(np.uint8)
+    if params.close_px > 0:
+        kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (params.close_px, params.close_px))
+        out = cv2.morphologyEx(out, cv2.MORPH_CLOSE, kernel)
+    if params.keep_connected:
+        count, comp = cv2.connectedComponents(out, connectivity=4)
+        anchor = seed if (out[seed] > 0).any() else np.zeros_like(seed)
+        keep = np.zeros(count, dtype=bool)
+        keep[np.unique(comp[anchor])] = True
+        keep[0] = False
+        out = keep[comp].astype(np.uint8) if anchor.any() else out
+    if params.hole_max_fraction > 0.0:
+        out = _fill_holes(out, params.hole_max_fraction)
+    result: NDArray[np.bool_] = out > 0
+    return result
+
+
+def _fill_holes(mask: NDArray[np.uint8], max_fraction: float) -> NDArray[np.uint8]:
+    """Fill non-floor regions that touch no image border and are at most ``max_fraction`` of the image."""
+    _, comp, stats, _ = cv2.connectedComponentsWithStats(1 - mask, connectivity=4)
+    h, w = mask.shape
+    left, top = stats[:, cv2.CC_STAT_LEFT], stats[:, cv2.CC_STAT_TOP]
+    right, bottom = left + stats[:, cv2.CC_STAT_WIDTH], top + stats[:, cv2.CC_STAT_HEIGHT]
+    inner = (left > 0) & (top > 0) & (right < w) & (bottom < h)
+    fill = inner & (stats[:, cv2.CC_STAT_AREA] <= max_fraction * mask.size)
+    out: NDArray[np.uint8] = np.where(fill[comp] & (mask == 0), 1, mask).astype(np.uint8)
+    return out
