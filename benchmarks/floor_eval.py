@@ -123,16 +123,28 @@ def timing_images(dev: list[tuple[str, Image, Mask]], runs: dict[str, list[tuple
 def main_table(dev: list[tuple[str, Image, Mask]], runs: dict[str, list[tuple[Image, Mask]]]) -> None:
     params = FloorParams()
     if dev:
-        print_table("floor-dev mean IoU (model=None per image)", {m.value: eval_floor_dev(dev, m, params) for m in FloorMethod})
+        print_table(
+            "floor-dev mean IoU (model=None per image)", {m.value: eval_floor_dev(dev, m, params) for m in FloorMethod}
+        )
     else:
         print(f"\nfloor-dev: {FLOOR_DEV} absent, skipped")
-    print_table("sample runs mean floor IoU (floor views as sessions)", {m.value: eval_runs(runs, m, params) for m in FloorMethod})
+    print_table(
+        "sample runs mean floor IoU (floor views as sessions)",
+        {m.value: eval_runs(runs, m, params) for m in FloorMethod},
+    )
     images = timing_images(dev, runs)
-    timing = {m.value: {f"ms @ {w}x{h}": time_ms(images, m, params, (w, h)) for w, h in ((640, 480), (320, 240))} for m in FloorMethod}
+    timing = {
+        m.value: {f"ms @ {w}x{h}": time_ms(images, m, params, (w, h)) for w, h in ((640, 480), (320, 240))}
+        for m in FloorMethod
+    }
     print_table("ms per frame, one core", timing)
 
 
-def variants_table(dev: list[tuple[str, Image, Mask]], runs: dict[str, list[tuple[Image, Mask]]], variants: dict[str, tuple[FloorMethod, FloorParams]]) -> None:
+def variants_table(
+    dev: list[tuple[str, Image, Mask]],
+    runs: dict[str, list[tuple[Image, Mask]]],
+    variants: dict[str, tuple[FloorMethod, FloorParams]],
+) -> None:
     images = timing_images(dev, runs)
     print(f"\n{'variant':<34}{'floor-dev':>10}{'hypersim':>10}{'stock':>10}{'sim runs':>10}{'ms 640':>8}{'ms 320':>8}")
     for name, (method, params) in variants.items():
@@ -140,7 +152,10 @@ def variants_table(dev: list[tuple[str, Image, Mask]], runs: dict[str, list[tupl
         r = eval_runs(runs, method, params)
         t640 = time_ms(images, method, params, (640, 480))
         t320 = time_ms(images, method, params, (320, 240))
-        print(f"{name:<34}{d['all 109']:>10.3f}{d['hypersim']:>10.3f}{d['stock clips (mean of 6)']:>10.3f}{r['all runs']:>10.3f}{t640:>8.1f}{t320:>8.1f}", flush=True)
+        iou_cells = "".join(
+            f"{v:>10.3f}" for v in (d["all 109"], d["hypersim"], d["stock clips (mean of 6)"], r["all runs"])
+        )
+        print(f"{name:<34}{iou_cells}{t640:>8.1f}{t320:>8.1f}", flush=True)
 
 
 def ablation_variants() -> dict[str, tuple[FloorMethod, FloorParams]]:
@@ -151,11 +166,13 @@ def ablation_variants() -> dict[str, tuple[FloorMethod, FloorParams]]:
         "default (all)": (FloorMethod.DEFAULT, base),
         " - background model (uniform)": (FloorMethod.DEFAULT, r(base, background_weight=1.0)),
         " - position prior": (FloorMethod.DEFAULT, r(base, prior_strength=0.0)),
-        " - refit pass": (FloorMethod.DEFAULT, r(base, refit=False)),
+        " + refit pass": (FloorMethod.DEFAULT, r(base, refit=True)),
         " - connectivity to seed": (FloorMethod.DEFAULT, r(base, keep_connected=False)),
         " - closing": (FloorMethod.DEFAULT, r(base, close_px=0)),
         " - hole filling": (FloorMethod.DEFAULT, r(base, hole_max_fraction=0.0)),
+        " - histogram smoothing": (FloorMethod.DEFAULT, r(base, smooth_histograms=False)),
         " + texture cue": (FloorMethod.DEFAULT, r(base, use_texture=True)),
+        " graph -> SLIC superpixels": (FloorMethod.DEFAULT, r(base, default_superpixels=SuperpixelAlgorithm.SLIC)),
         " graph -> SEEDS superpixels": (FloorMethod.DEFAULT, r(base, default_superpixels=SuperpixelAlgorithm.SEEDS)),
         " work width 160 -> 320": (FloorMethod.DEFAULT, r(base, work_width_px=320)),
     }
@@ -163,7 +180,9 @@ def ablation_variants() -> dict[str, tuple[FloorMethod, FloorParams]]:
 
 def superpixel_variants() -> dict[str, tuple[FloorMethod, FloorParams]]:
     base = FloorParams()
-    return {f"s08 + {a.value}": (FloorMethod.S08, dataclasses.replace(base, s08_superpixels=a)) for a in SuperpixelAlgorithm}
+    return {
+        f"s08 + {a.value}": (FloorMethod.S08, dataclasses.replace(base, s08_superpixels=a)) for a in SuperpixelAlgorithm
+    }
 
 
 def write_worst(dev: list[tuple[str, Image, Mask]], count: int, method: FloorMethod) -> None:

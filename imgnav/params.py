@@ -59,12 +59,12 @@ class FloorParams:
     entropy_scale: float = 0.5  # [S08] Eq. 1: T = entropy_scale * exp(-entropy) (rule in histogram.py)
     score_threshold: float = 0.5  # [S08] II-A: X(S_i) above this labels S_i floor
     adapt_rate: float = 0.3  # [S08] II-A "adaptive" histogram: weight of the new frame's floor
-    s08_superpixels: SuperpixelAlgorithm = SuperpixelAlgorithm.SEEDS  # chosen by measured IoU and speed
+    s08_superpixels: SuperpixelAlgorithm = SuperpixelAlgorithm.SLIC  # measured: best IoU per ms (floor_eval.py)
     default_superpixels: SuperpixelAlgorithm = SuperpixelAlgorithm.GRAPH  # [S08] ref. [12]
     superpixel_size_px: int = 8  # SEEDS/SLIC/ScanSegment grid step at the working resolution
     superpixel_iterations: int = 4  # SEEDS/SLIC refinement iterations
     graph_sigma: float = 0.5  # graph segmentation pre-smoothing ([S08] ref. [12]: sigma 0.5)
-    graph_k: float = 300.0  # its scale k, larger gives bigger segments
+    graph_k: float = 100.0  # its scale k, larger gives bigger segments (tuned on floor-dev: 100 vs 300)
     graph_min_size_px: int = 20  # its smallest segment
     edge_threshold: float = 80.0  # [S08] II-A texture cue: Sobel magnitude of a strong edge (0..1020)
     edge_step_px: int = 3  # [S08] II-A: texture measured "at regular intervals" along edges
@@ -73,14 +73,16 @@ class FloorParams:
     texture_rgb_threshold: float = 40.0  # [S08] II-A: mean-RGB distance that is a "large difference"
     texture_var_ratio: float = 6.0  # [S08] II-A: intensity-variance ratio that is a "large difference"
     blocked_agreement: float = 0.35  # seed pixels the carried model calls floor below this: blocked ahead
+    new_floor_agreement: float = 0.05  # ...unless the whole image agrees less than this: a new floor, re-learn
     background_height: float = 0.2  # default method: background colours learned from this top band
     background_weight: float = 0.5  # default method: prior mass of the uniform part of the background model
     prior_strength: float = 1.0  # default method: log-odds of the vertical position prior (bottom +, top -)
+    smooth_histograms: bool = True  # default method: spread histogram mass to neighbouring HSV bins
     floor_mix: float = 0.02  # default method: uniform mass mixed into the floor model (no zero likelihoods)
     close_px: int = 3  # default method: morphological closing kernel at the working resolution (0 = off)
     hole_max_fraction: float = 0.01  # default method: fill non-floor holes up to this fraction of the image
     keep_connected: bool = True  # default method: keep only floor connected to the seed region
-    refit: bool = True  # default method: second pass with floor/background models refitted to pass one
+    refit: bool = False  # default method: second pass with floor/background models refitted to pass one
     use_texture: bool = False  # default method: apply [S08]'s texture cue as well
 
 
@@ -91,6 +93,7 @@ class HorizonParams:
 
     bearing_step_rad: float = math.radians(0.5)  # resolution of the merged plot
     range_max_m: float = 10.0  # ranges beyond this are "free as far as seen"
+    max_gap_fill_rad: float = math.radians(2.0)  # unseen seams between abutting pans this narrow are closed
 
 
 @dataclass(frozen=True, slots=True)

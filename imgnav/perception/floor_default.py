@@ -8,10 +8,13 @@ what measured better on the simulator and floor-dev (ablation in ``benchmarks/fl
   frames, so a superpixel is floor when its mean log-likelihood ratio floor / background,
   plus a soft vertical position prior (floor is likelier low in a tilted view), is positive,
   instead of [S08]'s fixed Eq. 1 threshold;
+* histograms smoothed over neighbouring HSV bins (a floor under slightly different light);
 * graph-based superpixels ([S08] ref. [12]);
-* a second pass with both models refitted to the first pass;
 * the floor kept only where connected to the seed region, closed morphologically, and small
   holes filled.
+
+Optional, off by default because they measured worse: a second pass with both models refitted
+to the first (``refit``) and [S08]'s texture cue from the seed superpixels (``use_texture``).
 """
 
 from __future__ import annotations
@@ -29,6 +32,7 @@ from imgnav.perception.histogram import (
     histogram_from_bins,
     hsv_bins_from_image,
     n_bins,
+    smooth_histogram,
 )
 from imgnav.perception.superpixels import superpixels_from_image
 from imgnav.perception.texture import non_floor_from_texture, texture_boundaries
@@ -51,6 +55,8 @@ def segment_floor_default(image_bgr: NDArray[np.uint8], model: FloorModel, param
     bins = hsv_bins_from_image(small, params)
     seed = seed_mask(labels.shape, params)
     check = seed_check(small, bins, seed, model, params)
+    if check.new_floor:
+        model = FloorModel.empty(params)
     first = model.frames == 0
     floor_hist = histogram_from_bins(bins[seed], n_bins(params)) if first else model.floor_hist
     background_hist = _first_background(bins, floor_hist, params) if first else model.background_hist
@@ -61,7 +67,7 @@ def segment_floor_default(image_bgr: NDArray[np.uint8], model: FloorModel, param
         refit_background = histogram_from_bins(bins[~floor[labels]], n_bins(params))
         floor = _classify(refit_floor, refit_background, bins, labels, n, params) | seeded
     if params.use_texture:
-        floor &= ~non_floor_from_texture(texture_boundaries(small, labels, params), floor)
+        floor &= ~non_floor_from_texture(texture_boundaries(small, labels, params), seeded)
     mask_small = _clean(floor[labels], seed, params)
     mask = full_mask(mask_small, image_bgr.shape[:2])
     if check.blocked:
@@ -75,7 +81,9 @@ def segment_floor_default(image_bgr: NDArray[np.uint8], model: FloorModel, param
     return FloorResult(mask=mask, confidence=check.agreement, blocked=False, model=new_model)
 
 
-def _first_background(bins: NDArray[np.intp], floor_hist: NDArray[np.float64], params: FloorParams) -> NDArray[np.float64]:
+def _first_background(
+    bins: NDArray[np.intp], floor_hist: NDArray[np.float64], params: FloorParams
+) -> NDArray[np.float64]:
     """Background colours of a first view: the top band's pixels that the floor histogram does not explain."""
     band = bins[: max(1, round(bins.shape[0] * params.background_height))]
     T = entropy_threshold(floor_hist, params.entropy_scale)
@@ -92,6 +100,8 @@ def _classify(
 ) -> NDArray[np.bool_]:
     """Superpixels whose mean log-likelihood ratio floor/background plus the position prior is positive."""
     uniform = 1.0 / n_bins(params)
+    if params.smooth_histograms:
+        floor_hist, background_hist = smooth_histogram(floor_hist, params), smooth_histogram(background_hist, params)
     floor_p = (1.0 - params.floor_mix) * floor_hist + params.floor_mix * uniform
     background_p = (1.0 - params.background_weight) * background_hist + params.background_weight * uniform
     ratio = np.log(floor_p / background_p)[bins]
@@ -117,7 +127,7 @@ def _clean(mask: NDArray[np.bool_], seed: NDArray[np.bool_], params: FloorParams
     out = mask.astype(np.uint8)
     if params.close_px > 0:
         kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (params.close_px, params.close_px))
-        out = cv2.morphologyEx(out, cv2.MORPH_CLOSE, kernel)
+        out = np.asarray(cv2.morphologyEx(out, cv2.MORPH_CLOSE, kernel), dtype=np.uint8)
     if params.keep_connected:
         count, comp = cv2.connectedComponents(out, connectivity=4)
         anchor = seed if (out[seed] > 0).any() else np.zeros_like(seed)

@@ -47,6 +47,8 @@ def segment_floor_s08(image_bgr: NDArray[np.uint8], model: FloorModel, params: F
     bins = hsv_bins_from_image(small, params)
     seed = seed_mask(labels.shape, params)
     check = seed_check(small, bins, seed, model, params)
+    if check.new_floor:
+        model = FloorModel.empty(params)
     first = model.frames == 0
     hist = histogram_from_bins(bins[seed], n_bins(params)) if first else model.floor_hist
     definite = _eq1_floor(hist, bins, labels, n, params)

@@ -44,7 +44,7 @@ def work_image(image_bgr: NDArray[np.uint8], params: FloorParams) -> NDArray[np.
     if w <= params.work_width_px:
         return image_bgr
     size = (params.work_width_px, max(1, round(h * params.work_width_px / w)))
-    out: NDArray[np.uint8] = cv2.resize(image_bgr, size, interpolation=cv2.INTER_AREA)
+    out = np.asarray(cv2.resize(image_bgr, size, interpolation=cv2.INTER_AREA), dtype=np.uint8)
     return out
 
 
@@ -53,7 +53,9 @@ def full_mask(mask_small: NDArray[np.bool_], shape_hw: tuple[int, int]) -> NDArr
     h, w = shape_hw
     if mask_small.shape == (h, w):
         return mask_small
-    up = cv2.resize(mask_small.astype(np.uint8) * 255, (w, h), interpolation=cv2.INTER_LINEAR)
+    up = np.asarray(
+        cv2.resize(mask_small.astype(np.uint8) * 255, (w, h), interpolation=cv2.INTER_LINEAR), dtype=np.uint8
+    )
     out: NDArray[np.bool_] = up > 127
     return out
 
@@ -66,19 +68,29 @@ class SeedCheck:
         blocked: the seed is not floor: it disagrees with the carried model or is split by an edge.
         agreement: 0..1, the fraction of seed pixels the model calls floor (1 - the split
             measure on a first frame).
+        new_floor: the seed disagrees with the model but so does the whole image: the robot
+            is on a different floor, and the model is re-initialised from the seed.
     """
 
     blocked: bool
     agreement: float
+    new_floor: bool
 
 
 def seed_check(
-    image_bgr: NDArray[np.uint8], bins: NDArray[np.intp], seed: NDArray[np.bool_], model: FloorModel, params: FloorParams
+    image_bgr: NDArray[np.uint8],
+    bins: NDArray[np.intp],
+    seed: NDArray[np.bool_],
+    model: FloorModel,
+    params: FloorParams,
 ) -> SeedCheck:
     """Test the seed trapezoid against the carried model, or for a strong split on a first frame.
 
     With a learned model, the agreement is the fraction of seed pixels whose histogram bin holds
-    more than the model's entropy threshold T; below ``blocked_agreement`` the seed is blocked.
+    more than the model's entropy threshold T; below ``blocked_agreement`` the seed is blocked,
+    unless under ``new_floor_agreement`` of the whole image agrees either: no floor of the
+    known colour is in view at all, so the floor itself has changed (a new room) rather than an
+    obstacle standing on it, and the caller re-initialises the model from the seed.
     On a first frame (nothing learned) the seed is blocked when its upper and lower halves, or its
     left and right halves, differ in mean colour by more than ``texture_rgb_threshold``: the
     seed is then split by a strong boundary ([S08]'s texture cue).
@@ -95,8 +107,12 @@ def seed_check(
     """
     if model.frames > 0:
         T = entropy_threshold(model.floor_hist, params.entropy_scale)
-        agreement = float((model.floor_hist[bins[seed]] > T).mean())
-        return SeedCheck(blocked=agreement < params.blocked_agreement, agreement=agreement)
+        votes = model.floor_hist[bins] > T
+        agreement = float(votes[seed].mean())
+        if agreement >= params.blocked_agreement:
+            return SeedCheck(blocked=False, agreement=agreement, new_floor=False)
+        new_floor = float(votes.mean()) < params.new_floor_agreement
+        return SeedCheck(blocked=not new_floor, agreement=agreement, new_floor=new_floor)
     ys, xs = np.nonzero(seed)
     colours = image_bgr[ys, xs].astype(np.float64)
     split = 0.0
@@ -105,4 +121,5 @@ def seed_check(
         if lower.any() and (~lower).any():
             distance = float(np.linalg.norm(colours[lower].mean(axis=0) - colours[~lower].mean(axis=0)))
             split = max(split, distance / params.texture_rgb_threshold)
-    return SeedCheck(blocked=split > 1.0, agreement=float(np.clip(1.0 - 0.5 * split, 0.0, 1.0)))
+    agreement = float(np.clip(1.0 - 0.5 * split, 0.0, 1.0))
+    return SeedCheck(blocked=split > 1.0, agreement=agreement, new_floor=False)

@@ -108,9 +108,7 @@ def membership_scores(
     return out
 
 
-def blend_histograms(
-    carried: NDArray[np.float64], new: NDArray[np.float64], rate: float
-) -> NDArray[np.float64]:
+def blend_histograms(carried: NDArray[np.float64], new: NDArray[np.float64], rate: float) -> NDArray[np.float64]:
     """Adapt the carried histogram towards this frame's: ``(1 - rate) * carried + rate * new``.
 
     Args:
@@ -123,4 +121,27 @@ def blend_histograms(
     """
     mixed = (1.0 - rate) * carried + rate * new
     out: NDArray[np.float64] = mixed / mixed.sum()
+    return out
+
+
+def smooth_histogram(histogram: NDArray[np.float64], params: FloorParams) -> NDArray[np.float64]:
+    """Spread each bin's mass to its neighbours (weights 1/4, 1/2, 1/4 along h, s and v; hue wraps).
+
+    Neighbouring HSV bins are similar colours, so a floor seen under slightly different light
+    still scores; used by the default method.
+
+    Args:
+        histogram: (n_bins,) probabilities.
+        params: the bin counts.
+
+    Returns:
+        (n_bins,) smoothed probabilities summing to 1.
+    """
+    grid = histogram.reshape(params.hist_bins_h, params.hist_bins_s, params.hist_bins_v)
+    grid = 0.5 * grid + 0.25 * (np.roll(grid, 1, axis=0) + np.roll(grid, -1, axis=0))
+    for axis in (1, 2):
+        padded = np.concatenate([grid.take([0], axis=axis), grid, grid.take([-1], axis=axis)], axis=axis)
+        size = grid.shape[axis]
+        grid = 0.5 * grid + 0.25 * (padded.take(range(size), axis=axis) + padded.take(range(2, size + 2), axis=axis))
+    out: NDArray[np.float64] = (grid / grid.sum()).ravel()
     return out

@@ -160,7 +160,8 @@ def _grid_from_samples(angles_rad: FloatArray, ranges_m: FloatArray, step_rad: f
     k = np.rint(angles_rad / step_rad).astype(np.int64)
     k0 = int(k.min())
     values = np.full(int(k.max()) - k0 + 1, np.inf)
-    np.minimum.at(values, k - k0, ranges_m)  # NaN (unknown) samples propagate into their bin
+    with np.errstate(invalid="ignore"):  # NaN (unknown) samples propagate into their bin
+        np.minimum.at(values, k - k0, ranges_m)
     empty = np.nonzero(np.bincount(k - k0, minlength=values.size) == 0)[0]
     if empty.size:
         order = np.argsort(angles_rad, kind="stable")
@@ -190,22 +191,17 @@ def _boundary_pixels(mask: NDArray[np.bool_]) -> tuple[NDArray[np.int64], NDArra
 
 
 def polar_from_mask(
-    mask: NDArray[np.bool_],
-    calib: CameraCalibration,
-    head: HeadAngles,
-    camera_height_m: float,
-    params: HorizonParams,
+    mask: NDArray[np.bool_], calib: CameraCalibration, head: HeadAngles, camera_height_m: float, params: HorizonParams
 ) -> PolarRange:
     """The polar range plot d(theta) of one floor mask, [S08] Sect. II-B and Fig. 1(f).
 
     Per image column the boundary pixel is the topmost pixel of the floor run that starts at the
     bottom row (walking up while floor); its range is that of the pixel's upper edge (y - 0.5), so
     the boundary sits between floor and non-floor. A run reaching row 0 or the horizon means free
-    as far as seen (inf); a column whose bottom pixel is not floor is blocked in front (0.0).
-
-    The column bearings are resampled onto the plot grid (module docstring): each bin takes the
-    minimum range of the columns whose bearing rounds into it, and a bin no column falls into takes
-    the column nearest in bearing. Finite ranges beyond ``params.range_max_m`` become inf.
+    as far as seen (inf); a column whose bottom pixel is not floor is blocked in front (0.0). Each
+    column's bearing is that of the edge used (tilted, a column is no constant bearing). They are
+    resampled onto the plot grid: a bin takes the minimum range of the columns rounding into it, an
+    empty bin the column nearest in bearing. Finite ranges beyond ``params.range_max_m`` become inf.
 
     Args:
         mask: (H, W) bool, True on floor pixels; H, W the calibration's image size.
@@ -284,7 +280,27 @@ def merge_polar(plots: Sequence[PolarRange], params: HorizonParams) -> PolarRang
         msg = f"merge_polar: none of the {len(plots)} plots has a known range; pass at least one seen plot"
         raise ShapeError(msg)
     start, length = _seen_span(seen)
-    return _plot(start, merged[(start + np.arange(length)) % cells], step, params.range_max_m)
+    ranges = _fill_gaps(merged[(start + np.arange(length)) % cells], round(params.max_gap_fill_rad / step))
+    return _plot(start, ranges, step, params.range_max_m)
+
+
+def _fill_gaps(ranges: NDArray[np.float64], max_bins: int) -> NDArray[np.float64]:
+    """Close runs of at most ``max_bins`` unknown bins between two known ones with the nearer of
+    the two ranges (the seams between abutting pan images; a wider gap stays unknown)."""
+    out = ranges.copy()
+    unknown = np.isnan(out)
+    i, n = 0, out.size
+    while i < n:
+        if not unknown[i]:
+            i += 1
+            continue
+        j = i
+        while j < n and unknown[j]:
+            j += 1
+        if 0 < i and j < n and j - i <= max_bins:
+            out[i:j] = min(out[i - 1], out[j])
+        i = j
+    return out
 
 
 __all__ = [

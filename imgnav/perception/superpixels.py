@@ -36,8 +36,8 @@ def superpixels_from_image(
         raw = _seeds_labels(image_bgr, params)
     else:
         raw = _scan_labels(image_bgr, params)
-    _, labels = np.unique(raw, return_inverse=True)
-    labels = labels.reshape(raw.shape).astype(np.int32)
+    _, inverse = np.unique(raw, return_inverse=True)
+    labels: NDArray[np.int32] = np.asarray(inverse, dtype=np.int32).reshape(raw.shape)
     return labels, int(labels.max()) + 1
 
 
@@ -51,9 +51,7 @@ def _graph_labels(image_bgr: NDArray[np.uint8], params: FloorParams) -> NDArray[
 
 def _slic_labels(image_bgr: NDArray[np.uint8], params: FloorParams) -> NDArray[np.int32]:
     lab = cv2.cvtColor(image_bgr, cv2.COLOR_BGR2LAB)
-    slic = cv2.ximgproc.createSuperpixelSLIC(
-        lab, algorithm=cv2.ximgproc.SLICO, region_size=params.superpixel_size_px
-    )
+    slic = cv2.ximgproc.createSuperpixelSLIC(lab, algorithm=cv2.ximgproc.SLICO, region_size=params.superpixel_size_px)
     slic.iterate(params.superpixel_iterations)
     out: NDArray[np.int32] = slic.getLabels().astype(np.int32)
     return out
@@ -73,5 +71,6 @@ def _scan_labels(image_bgr: NDArray[np.uint8], params: FloorParams) -> NDArray[n
     h, w = image_bgr.shape[:2]
     count = max(1, (h * w) // (params.superpixel_size_px**2))
     scan = cv2.ximgproc.createScanSegment(w, h, count, slices=1, merge_small=True)
-    out: NDArray[np.int32] = scan.iterate(image_bgr).astype(np.int32)
+    scan.iterate(image_bgr)
+    out: NDArray[np.int32] = np.asarray(scan.getLabels(), dtype=np.int32)
     return out

@@ -33,7 +33,9 @@ class TextureBoundaries:
     side_b: NDArray[np.int32]
 
 
-def texture_boundaries(image_bgr: NDArray[np.uint8], labels: NDArray[np.int32], params: FloorParams) -> TextureBoundaries:
+def texture_boundaries(
+    image_bgr: NDArray[np.uint8], labels: NDArray[np.int32], params: FloorParams
+) -> TextureBoundaries:
     """Find patch pairs across strong Sobel edges with a large texture difference.
 
     Edge pixels (Sobel magnitude above ``edge_threshold``) are sampled on a grid of step
@@ -77,16 +79,14 @@ def _patch_statistics(
 ) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
     """Per-pixel mean BGR (H, W, 3) and intensity variance (H, W) over a (2r+1)^2 patch."""
     size = (2 * radius + 1, 2 * radius + 1)
-    mean_rgb = cv2.blur(image_bgr.astype(np.float32), size)
-    mean = cv2.blur(gray, size)
-    mean_sq = cv2.blur(gray * gray, size)
-    variance = np.maximum(mean_sq - mean * mean, 0.0)
+    mean_rgb = np.asarray(cv2.blur(image_bgr.astype(np.float32), size), dtype=np.float32)
+    mean = np.asarray(cv2.blur(gray, size), dtype=np.float32)
+    mean_sq = np.asarray(cv2.blur(gray * gray, size), dtype=np.float32)
+    variance = np.maximum(mean_sq - mean * mean, np.float32(0.0))
     return mean_rgb, variance
 
 
-def non_floor_from_texture(
-    boundaries: TextureBoundaries, definite_floor: NDArray[np.bool_]
-) -> NDArray[np.bool_]:
+def non_floor_from_texture(boundaries: TextureBoundaries, definite_floor: NDArray[np.bool_]) -> NDArray[np.bool_]:
     """[S08] II-A: a superpixel across a texture boundary from a definite-floor superpixel is non-floor.
 
     Args:

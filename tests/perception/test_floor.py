@@ -1,0 +1,122 @@
+"""Floor segmentation ([S08] Sect. II-A): Eq. 1, the entropy threshold, shapes, adaptation, blocked ahead."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from numpy.typing import NDArray
+
+from imgnav.adapters.mcap import open_session
+from imgnav.errors import ShapeError
+from imgnav.params import FloorParams
+from imgnav.perception.floor import FloorMethod, FloorModel, segment_floor
+from imgnav.perception.floor_seed import seed_mask
+from imgnav.perception.histogram import entropy_threshold, membership_scores
+
+LAB_TEACH = Path(__file__).resolve().parents[2] / "sample_runs" / "lab-teach.mcap"
+
+
+def _floor_views(count: int) -> list[tuple[NDArray[np.uint8], NDArray[np.bool_]]]:
+    views = []
+    for frame in open_session(LAB_TEACH).frames():
+        if abs(frame.head.tilt_rad - math.radians(30.0)) < 1e-3:
+            views.append((frame.image, frame.truth.floor_mask))
+            if len(views) == count:
+                break
+    return views
+
+
+def _iou(a: NDArray[np.bool_], b: NDArray[np.bool_]) -> float:
+    return float((a & b).sum() / (a | b).sum())
+
+
+def _room(rng: np.random.Generator, floor_bgr: tuple[int, int, int] = (70, 110, 160)) -> NDArray[np.uint8]:
+    """A 120x160 view: a noisy floor below row 40, a pale blue wall above."""
+    image = np.empty((120, 160, 3), dtype=np.float64)
+    image[:40] = (200, 180, 150)
+    image[40:] = floor_bgr
+    image += rng.normal(0.0, 4.0, image.shape)
+    out: NDArray[np.uint8] = np.clip(image, 0, 255).astype(np.uint8)
+    return out
+
+
+def test_s08_eq1_membership_score_hand_computed() -> None:
+    # histogram over 4 bins; a 2x2 superpixel whose pixels fall in bins 0, 1, 2, 3
+    histogram = np.array([0.3, 0.1, 0.4, 0.2])
+    bins = np.array([[0, 1], [2, 3]])
+    labels = np.zeros((2, 2), dtype=np.int32)
+    # H(p) = 0.3, 0.1, 0.4, 0.2 against T = 0.15: U = 1, 0, 1, 1 -> X = 3/4
+    scores = membership_scores(histogram[bins], labels, 1, T=0.15)
+    assert scores[0] == pytest.approx(0.75)
+
+
+def test_entropy_threshold_hand_made_histogram() -> None:
+    # uniform over 4 of 8 bins: E = ln 4, exp(-E) = 1/4, T = scale / 4
+    histogram = np.array([0.25, 0.25, 0.25, 0.25, 0.0, 0.0, 0.0, 0.0])
+    assert entropy_threshold(histogram, scale=0.5) == pytest.approx(0.125)
+    # one bin holds everything: E = 0, T = scale
+    assert entropy_threshold(np.array([1.0, 0.0]), scale=0.5) == pytest.approx(0.5)
+
+
+@pytest.mark.parametrize("method", list(FloorMethod))
+def test_mask_has_the_input_shape(method: FloorMethod) -> None:
+    image = _room(np.random.default_rng(0))[:, :77]
+    result = segment_floor(np.ascontiguousarray(image), method=method)
+    assert result.mask.shape == (120, 77)
+    assert result.mask.dtype == np.bool_
+    assert 0.0 <= result.confidence <= 1.0
+
+
+@pytest.mark.parametrize(
+    "bad",
+    [np.zeros((20, 30), np.uint8), np.zeros((0, 0, 3), np.uint8), np.zeros((20, 30, 3), np.float32)],
+    ids=["one-channel", "empty", "float"],
+)
+def test_bad_images_raise_shape_error(bad: NDArray[np.uint8]) -> None:
+    with pytest.raises(ShapeError, match="image_bgr"):
+        segment_floor(bad)
+
+
+def test_seed_is_a_bottom_trapezoid() -> None:
+    seed = seed_mask((100, 200), FloorParams())
+    assert seed[99, 100] and not seed[0, 100]
+    assert seed[99].sum() > seed[80].sum() > 0  # wider at the bottom
+    assert not seed[:79].any()
+
+
+@pytest.mark.parametrize("method", list(FloorMethod))
+def test_model_adapts_over_a_session(method: FloorMethod) -> None:
+    (first, _), (second, _) = _floor_views(2)
+    one = segment_floor(first, None, method=method)
+    two = segment_floor(second, one.model, method=method)
+    fresh = segment_floor(second, None, method=method)
+    assert one.model.frames == 1
+    assert two.model.frames == 2
+    assert not np.array_equal(two.model.floor_hist, one.model.floor_hist)
+    assert not np.array_equal(two.model.floor_hist, fresh.model.floor_hist)  # the carried model was used
+
+
+@pytest.mark.parametrize("method", list(FloorMethod))
+def test_blocked_ahead_keeps_the_carried_model(method: FloorMethod) -> None:
+    rng = np.random.default_rng(1)
+    carried: FloorModel = segment_floor(_room(rng), None, method=method).model
+    blocked_view = _room(rng)
+    blocked_view[70:, 30:130] = (30, 30, 220)  # a red box right in front, floor around it
+    result = segment_floor(blocked_view, carried, method=method)
+    assert result.blocked
+    assert result.confidence < 0.35
+    assert result.model == carried
+    assert not segment_floor(_room(rng), carried, method=method).blocked
+
+
+def test_default_matches_the_simulator_truth() -> None:
+    model = None
+    scores = []
+    for image, truth in _floor_views(6):
+        result = segment_floor(image, model)
+        model = result.model
+        scores.append(_iou(result.mask, truth))
+    assert float(np.mean(scores)) >= 0.85
