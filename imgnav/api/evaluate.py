@@ -13,7 +13,7 @@ from imgnav.adapters.mcap import open_session
 from imgnav.api.perception import HorizonOptions, OnFrame, SegmentOptions, group_stops, polar_items
 from imgnav.errors import ImgnavError, InputError
 from imgnav.evaluation.masks import MaskScore, MaskSummary, score_mask, summarise_masks
-from imgnav.evaluation.ranges import match_frontiers, range_errors, visible_truth
+from imgnav.evaluation.ranges import match_frontiers, range_errors, restricted_to, visible_truth
 from imgnav.perception.floor import FloorModel, segment_floor
 from imgnav.perception.frontier import detect_frontiers
 from imgnav.perception.horizon import merge_polar, polar_from_mask
@@ -137,9 +137,9 @@ def eval_horizons_session(session: Path, options: HorizonOptions, near_m: float 
         truths = [f.truth.ranges for f in stop.frames if f.truth is not None and f.truth.ranges is not None]
         if len(truths) != len(stop.frames):
             continue
-        predicted = merge_polar(stop.plots, params.horizon)
         visible = merge_polar([_visible_max(f, options) for f in stop.frames], params.horizon)
         truth = visible_truth(merge_polar(truths, params.horizon), visible)
+        predicted = restricted_to(merge_polar(stop.plots, params.horizon), truth)
         errors = range_errors(predicted, truth, near_m)
         abs_err.append(errors.absolute_m)
         rel_err.append(errors.relative_near)

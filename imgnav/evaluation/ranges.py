@@ -44,6 +44,14 @@ def visible_truth(truth: PolarRange, visible_max: PolarRange) -> PolarRange:
     return PolarRange(truth.angle_min_rad, truth.angle_increment_rad, ranges.astype(np.float32), truth.range_max_m)
 
 
+def restricted_to(predicted: PolarRange, truth: PolarRange) -> PolarRange:
+    """``predicted`` with bearings the truth does not cover set unknown (NaN), so that frontiers
+    are compared over the same span (a tilted view's corners see wider than the horizon's FOV)."""
+    t = _on_grid(truth, predicted.angles_rad)
+    ranges = np.where(np.isnan(t), np.nan, np.asarray(predicted.ranges_m, dtype=np.float64)).astype(np.float32)
+    return PolarRange(predicted.angle_min_rad, predicted.angle_increment_rad, ranges, predicted.range_max_m)
+
+
 def range_errors(predicted: PolarRange, truth: PolarRange, near_m: float = 3.0) -> RangeErrors:
     """Compare a predicted plot with the (visible) true one at the predicted plot's bearings."""
     bearings = predicted.angles_rad

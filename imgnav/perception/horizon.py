@@ -297,7 +297,7 @@ def _fill_gaps(ranges: NDArray[np.float64], max_bins: int) -> NDArray[np.float64
         j = i
         while j < n and unknown[j]:
             j += 1
-        if 0 < i and j < n and j - i <= max_bins:
+        if i > 0 and j < n and j - i <= max_bins:
             out[i:j] = min(out[i - 1], out[j])
         i = j
     return out
