@@ -172,8 +172,8 @@ def ablation_variants() -> dict[str, tuple[FloorMethod, FloorParams]]:
         " - hole filling": (FloorMethod.DEFAULT, r(base, hole_max_fraction=0.0)),
         " - histogram smoothing": (FloorMethod.DEFAULT, r(base, smooth_histograms=False)),
         " + texture cue": (FloorMethod.DEFAULT, r(base, use_texture=True)),
-        " graph -> SLIC superpixels": (FloorMethod.DEFAULT, r(base, default_superpixels=SuperpixelAlgorithm.SLIC)),
-        " graph -> SEEDS superpixels": (FloorMethod.DEFAULT, r(base, default_superpixels=SuperpixelAlgorithm.SEEDS)),
+        " SLIC -> graph superpixels": (FloorMethod.DEFAULT, r(base, default_superpixels=SuperpixelAlgorithm.GRAPH)),
+        " SLIC -> SEEDS superpixels": (FloorMethod.DEFAULT, r(base, default_superpixels=SuperpixelAlgorithm.SEEDS)),
         " work width 160 -> 320": (FloorMethod.DEFAULT, r(base, work_width_px=320)),
     }
 

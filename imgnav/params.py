@@ -60,7 +60,7 @@ class FloorParams:
     score_threshold: float = 0.5  # [S08] II-A: X(S_i) above this labels S_i floor
     adapt_rate: float = 0.3  # [S08] II-A "adaptive" histogram: weight of the new frame's floor
     s08_superpixels: SuperpixelAlgorithm = SuperpixelAlgorithm.SLIC  # measured: best IoU per ms (floor_eval.py)
-    default_superpixels: SuperpixelAlgorithm = SuperpixelAlgorithm.GRAPH  # [S08] ref. [12]
+    default_superpixels: SuperpixelAlgorithm = SuperpixelAlgorithm.SLIC  # graph ([S08] [12]): +0.01 IoU, 1.4x slower
     superpixel_size_px: int = 8  # SEEDS/SLIC/ScanSegment grid step at the working resolution
     superpixel_iterations: int = 4  # SEEDS/SLIC refinement iterations
     graph_sigma: float = 0.5  # graph segmentation pre-smoothing ([S08] ref. [12]: sigma 0.5)

@@ -9,7 +9,8 @@ what measured better on the simulator and floor-dev (ablation in ``benchmarks/fl
   plus a soft vertical position prior (floor is likelier low in a tilted view), is positive,
   instead of [S08]'s fixed Eq. 1 threshold;
 * histograms smoothed over neighbouring HSV bins (a floor under slightly different light);
-* graph-based superpixels ([S08] ref. [12]);
+* SLIC superpixels (graph-based ones, [S08] ref. [12], scored 0.01 IoU higher on floor-dev but
+  took 1.4x as long, over the time budget);
 * the floor kept only where connected to the seed region, closed morphologically, and small
   holes filled.
 
