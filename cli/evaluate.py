@@ -9,7 +9,7 @@ import typer
 from rich.table import Table
 
 from imgnav.adapters.config_files import load_robot_profile
-from imgnav.api.evaluate import SegmentEval, eval_horizons_session, eval_segment_images, eval_segment_session
+from imgnav.api.evaluate import SegmentEval, eval_horizons_session, eval_segment_images, eval_segment_sessions
 from imgnav.api.perception import HorizonOptions, SegmentOptions
 from imgnav.errors import ConfigError, ExitCode
 from imgnav.perception.floor import FloorMethod
@@ -38,7 +38,7 @@ def _print_segment(result: SegmentEval) -> None:
 
 @app.command("segment")
 def segment_command(
-    session: Annotated[Path | None, typer.Argument(help="A session with /ground_truth/floor_mask.")] = None,
+    sessions: Annotated[list[Path] | None, typer.Argument(help="Sessions with /ground_truth/floor_mask.")] = None,
     images: Annotated[Path | None, typer.Option("--images", help="Folder of photos (with --masks).")] = None,
     masks: Annotated[Path | None, typer.Option("--masks", help="Folder of masks NAME.png, 255 = floor.")] = None,
     method: Method = FloorMethod.DEFAULT,
@@ -47,11 +47,11 @@ def segment_command(
     worst_dir: Annotated[Path, typer.Option("--worst-dir", help="Folder for those overlays.")] = Path("out/worst"),
     json: JsonFlag = False,
 ) -> None:
-    """Per-frame and mean IoU, precision and recall; per-clip means when frame ids share a prefix."""
+    """Per-frame and mean IoU, precision and recall; per-session (or per-clip) means."""
     options = SegmentOptions(method, floor_views_only=not all_views)
     with frame_counter("eval") as tick:
-        if session is not None:
-            result = eval_segment_session(session, options, worst_dir if worst else None, worst, tick)
+        if sessions:
+            result = eval_segment_sessions(sessions, options, worst_dir if worst else None, worst, tick)
         elif images is not None and masks is not None:
             result = eval_segment_images(images, masks, options, worst_dir if worst else None, worst, tick)
         else:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -45,12 +46,27 @@ def _worst_overlays(out: Path | None, count: int, scored: list[tuple[MaskScore, 
     return tuple(paths)
 
 
-def eval_segment_session(session: Path, options: SegmentOptions, worst_out: Path | None = None, worst: int = 0,
-                         on_frame: OnFrame | None = None) -> SegmentEval:  # fmt: skip
-    """Score the floor masks of a session's frames that carry a true mask (floor views by default)."""
-    model: FloorModel | None = None
+def eval_segment_sessions(sessions: list[Path], options: SegmentOptions, worst_out: Path | None = None,
+                          worst: int = 0, on_frame: OnFrame | None = None) -> SegmentEval:  # fmt: skip
+    """Score several sessions together: the summary's clips are the sessions."""
     scores: list[MaskScore] = []
     kept: list[tuple[MaskScore, Frame, np.ndarray, np.ndarray]] = []
+    clip_of_frame: dict[str, str] = {}
+    for session in sessions:
+        for score, frame, mask, truth in _session_scores(session, options, on_frame):
+            key = f"{session.stem}/{score.frame_id}"
+            scores.append(MaskScore(key, score.iou, score.precision, score.recall))
+            clip_of_frame[key] = session.stem
+            if worst_out is not None:
+                kept.append((score, frame, mask, truth))
+    summary = summarise_masks(scores, clip=lambda fid: clip_of_frame[fid])
+    return SegmentEval(str(options.method), summary, tuple(scores), (), _worst_overlays(worst_out, worst, kept))
+
+
+def _session_scores(session: Path, options: SegmentOptions, on_frame: OnFrame | None
+                    ) -> Iterator[tuple[MaskScore, Frame, np.ndarray, np.ndarray]]:  # fmt: skip
+    model: FloorModel | None = None
+    found = False
     for frame in open_session(session, options.selection).frames():
         truth = frame.truth.floor_mask if frame.truth is not None else None
         if truth is None or (options.floor_views_only and frame.head is not None and frame.head.tilt_rad <= 0.0175):
@@ -58,17 +74,13 @@ def eval_segment_session(session: Path, options: SegmentOptions, worst_out: Path
         result = segment_floor(frame.image, None if options.independent else model, options.params.floor,
                                options.method)  # fmt: skip
         model = result.model
-        score = score_mask(result.mask, truth, frame.frame_id)
-        scores.append(score)
-        if worst_out is not None:
-            kept.append((score, frame, result.mask, truth))
+        found = True
         if on_frame is not None:
             on_frame(frame.frame_id)
-    if not scores:
+        yield score_mask(result.mask, truth, frame.frame_id), frame, result.mask, truth
+    if not found:
         msg = f"{session}: no frame has a true floor mask (/ground_truth/floor_mask); record with 'imgnav sim record'"
         raise InputError(msg)
-    summary = summarise_masks(scores, clip=lambda _fid: session.stem)
-    return SegmentEval(str(options.method), summary, tuple(scores), (), _worst_overlays(worst_out, worst, kept))
 
 
 def eval_segment_images(images: Path, masks: Path, options: SegmentOptions, worst_out: Path | None = None,
@@ -161,4 +173,4 @@ def eval_horizons_session(session: Path, options: HorizonOptions, near_m: float 
                        tp / n_pred if n_pred else 1.0, tp / n_true if n_true else 1.0, n_pred, n_true)  # fmt: skip
 
 
-__all__ = ["HorizonEval", "SegmentEval", "eval_horizons_session", "eval_segment_images", "eval_segment_session"]
+__all__ = ["HorizonEval", "SegmentEval", "eval_horizons_session", "eval_segment_images", "eval_segment_sessions"]

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from imgnav.api.evaluate import eval_horizons_session, eval_segment_session
+from imgnav.api.evaluate import eval_horizons_session, eval_segment_sessions
 from imgnav.api.perception import HorizonOptions, SegmentOptions
 
 RUNS = sorted((Path(__file__).resolve().parents[2] / "sample_runs").glob("*.mcap"))
@@ -19,11 +19,11 @@ RUNS = sorted((Path(__file__).resolve().parents[2] / "sample_runs").glob("*.mcap
 
 def test_mean_floor_iou_over_the_sample_runs() -> None:
     options = SegmentOptions(floor_views_only=True)
-    results = [eval_segment_session(run, options) for run in RUNS]
-    ious = np.concatenate([[s.iou for s in r.scores] for r in results])
-    assert len(RUNS) == 4
-    assert float(ious.mean()) >= 0.90
-    assert all(r.summary.mean_iou >= 0.75 for r in results)
+    result = eval_segment_sessions(RUNS, options)
+    assert len(RUNS) == 4 and len(result.summary.per_clip_iou) == 4
+    assert result.summary.mean_iou >= 0.90
+    assert float(np.mean([s.iou for s in result.scores])) == pytest.approx(result.summary.mean_iou)
+    assert all(iou >= 0.75 for iou in result.summary.per_clip_iou.values())
 
 
 @pytest.mark.parametrize("run", RUNS, ids=[r.stem for r in RUNS])
