@@ -45,6 +45,10 @@ demo: $(STAMP)
 	mkdir -p out
 	$(BIN)/imgnav sim map lab --run $(SAMPLE) -o out/lab-teach-map.png
 	$(BIN)/imgnav sim render lab --pose 1.5,1.5,20 -o out/lab-view.png --mask out/lab-view-floor.png
+	$(BIN)/imgnav segment $(SAMPLE) --floor-views -o out/lab-teach
+	$(BIN)/imgnav horizons $(SAMPLE) -o out/lab-teach --mcap out/lab-teach-results.mcap
+	$(BIN)/imgnav eval segment $(SAMPLE)
+	$(BIN)/imgnav eval horizons $(SAMPLE)
 
 pictures: $(STAMP)
 	$(BIN)/python docs/make_pictures.py

@@ -84,6 +84,8 @@ class FloorParams:
     keep_connected: bool = True  # default method: keep only floor connected to the seed region
     refit: bool = False  # default method: second pass with floor/background models refitted to pass one
     use_texture: bool = False  # default method: apply [S08]'s texture cue as well
+    grabcut_iterations: int = 0  # default method: GrabCut refinement iterations (0 = off)
+    grabcut_width_px: int = 96  # default method: GrabCut runs at this width
 
 
 # --- horizons and frontiers ([S08] Sect. II-B); owned by imgnav/perception/horizon.py, frontier.py ---

@@ -26,6 +26,7 @@ from numpy.typing import NDArray
 
 from imgnav.params import FloorParams
 from imgnav.perception.floor_model import FloorModel, FloorResult
+from imgnav.perception.floor_refine import grabcut_refine
 from imgnav.perception.floor_seed import full_mask, seed_check, seed_mask, work_image
 from imgnav.perception.histogram import (
     blend_histograms,
@@ -70,6 +71,8 @@ def segment_floor_default(image_bgr: NDArray[np.uint8], model: FloorModel, param
     if params.use_texture:
         floor &= ~non_floor_from_texture(texture_boundaries(small, labels, params), seeded)
     mask_small = _clean(floor[labels], seed, params)
+    if params.grabcut_iterations > 0 and not check.blocked:
+        mask_small = _clean(grabcut_refine(small, mask_small, seed, params), seed, params)
     mask = full_mask(mask_small, image_bgr.shape[:2])
     if check.blocked:
         return FloorResult(mask=mask, confidence=check.agreement, blocked=True, model=model)
