@@ -12,7 +12,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from imgnav.adapters.image_files import write_image
+from imgnav.adapters.image_files import read_image, write_image
 from imgnav.adapters.mcap import open_session
 from imgnav.adapters.world_files import load_world
 from imgnav.session import HeadAngles, Pose2D
@@ -60,6 +60,24 @@ def _sheet(world: str) -> np.ndarray:
     return canvas
 
 
+def _perception_pictures() -> None:
+    """The polar plot of one lab-teach stop, and the worst simulator segmentations."""
+    import tempfile
+
+    from imgnav.api.evaluate import eval_segment_sessions
+    from imgnav.api.perception import HorizonOptions, SegmentOptions, horizons_inputs
+
+    runs = sorted((ROOT / "sample_runs").glob("*.mcap"))
+    with tempfile.TemporaryDirectory() as tmp:
+        report = horizons_inputs([ROOT / "sample_runs" / "lab-teach.mcap"], Path(tmp), HorizonOptions())
+        stop = report.stops[12]
+        print(write_image(OUT / "polar-lab-teach.png", read_image(stop.picture).image))
+        worst = eval_segment_sessions(runs, SegmentOptions(floor_views_only=True), Path(tmp) / "worst", 4)
+        tiles = [read_image(p).image for p in worst.worst]
+        sheet = np.vstack([np.hstack(tiles[:2]), np.hstack(tiles[2:])])
+        print(write_image(OUT / "sim-worst-segmentations.png", sheet))
+
+
 def main() -> None:
     for world in POSES:
         print(write_image(OUT / f"{world}.png", _sheet(world)))
@@ -67,6 +85,7 @@ def main() -> None:
     if run.exists():
         truth, odom = open_session(run).trajectories()
         print(write_image(OUT / "lab-teach-map.png", draw_map(load_world("lab"), MapLayers(truth, odom))))
+        _perception_pictures()
 
 
 if __name__ == "__main__":

@@ -86,6 +86,10 @@ class FloorParams:
     use_texture: bool = False  # default method: apply [S08]'s texture cue as well
     grabcut_iterations: int = 0  # default method: GrabCut refinement iterations (0 = off)
     grabcut_width_px: int = 96  # default method: GrabCut runs at this width
+    edge_penalty: float = 2.0  # default, first view: log-odds above each column's first horizontal edge (0 = off)
+    edge_canny_low: float = 50.0  # its Canny thresholds (working-resolution grey levels)
+    edge_canny_high: float = 150.0
+    edge_skip: float = 0.05  # the scan starts this fraction of the height above the bottom row
 
 
 # --- horizons and frontiers ([S08] Sect. II-B); owned by imgnav/perception/horizon.py, frontier.py ---

@@ -11,11 +11,17 @@ what measured better on the simulator and floor-dev (ablation in ``benchmarks/fl
 * histograms smoothed over neighbouring HSV bins (a floor under slightly different light);
 * SLIC superpixels (graph-based ones, [S08] ref. [12], scored 0.01 IoU higher on floor-dev but
   took 1.4x as long, over the time budget);
+* on a first view (no learned background yet), a geometric cue: each column's pixels above its
+  first strong roughly-horizontal edge, scanning up from the bottom (the wall-floor line), get a
+  log-odds penalty (``edge_penalty``; on later frames of a session it cost IoU on the simulator
+  runs, whose floors have grid lines, so it is applied to the first view only);
 * the floor kept only where connected to the seed region, closed morphologically, and small
   holes filled.
 
 Optional, off by default because they measured worse: a second pass with both models refitted
-to the first (``refit``) and [S08]'s texture cue from the seed superpixels (``use_texture``).
+to the first (``refit``) [S08]'s texture cue from the seed superpixels (``use_texture``), and a GrabCut boundary
+refinement (``grabcut_iterations``, :mod:`floor_refine`): +0.02-0.03 floor-dev IoU for 3-6 ms a
+frame, over the time budget.
 """
 
 from __future__ import annotations
@@ -26,7 +32,7 @@ from numpy.typing import NDArray
 
 from imgnav.params import FloorParams
 from imgnav.perception.floor_model import FloorModel, FloorResult
-from imgnav.perception.floor_refine import grabcut_refine
+from imgnav.perception.floor_refine import edge_log_odds, grabcut_refine
 from imgnav.perception.floor_seed import full_mask, seed_check, seed_mask, work_image
 from imgnav.perception.histogram import (
     blend_histograms,
@@ -63,7 +69,8 @@ def segment_floor_default(image_bgr: NDArray[np.uint8], model: FloorModel, param
     floor_hist = histogram_from_bins(bins[seed], n_bins(params)) if first else model.floor_hist
     background_hist = _first_background(bins, floor_hist, params) if first else model.background_hist
     seeded = np.zeros(n, dtype=bool) if check.blocked else _seed_segments(labels, seed, n)
-    floor = _classify(floor_hist, background_hist, bins, labels, n, params) | seeded
+    extra = edge_log_odds(small, params) if first and params.edge_penalty > 0.0 else None
+    floor = _classify(floor_hist, background_hist, bins, labels, n, params, extra) | seeded
     if params.refit:
         refit_floor = histogram_from_bins(bins[floor[labels]], n_bins(params))
         refit_background = histogram_from_bins(bins[~floor[labels]], n_bins(params))
@@ -101,6 +108,7 @@ def _classify(
     labels: NDArray[np.int32],
     n: int,
     params: FloorParams,
+    extra: NDArray[np.float64] | None = None,
 ) -> NDArray[np.bool_]:
     """Superpixels whose mean log-likelihood ratio floor/background plus the position prior is positive."""
     uniform = 1.0 / n_bins(params)
@@ -109,6 +117,8 @@ def _classify(
     floor_p = (1.0 - params.floor_mix) * floor_hist + params.floor_mix * uniform
     background_p = (1.0 - params.background_weight) * background_hist + params.background_weight * uniform
     ratio = np.log(floor_p / background_p)[bins]
+    if extra is not None:
+        ratio = ratio + extra
     sizes = np.maximum(np.bincount(labels.ravel(), minlength=n), 1)
     mean_ratio = np.bincount(labels.ravel(), weights=ratio.ravel(), minlength=n) / sizes
     rows = np.broadcast_to(np.arange(labels.shape[0], dtype=np.float64)[:, None], labels.shape)

@@ -47,7 +47,7 @@ def grabcut_refine(
     if not foreground.any() or foreground.all():
         return mask
     bgd, fgd = np.zeros((1, 65), np.float64), np.zeros((1, 65), np.float64)
-    cv2.grabCut(image, init, None, bgd, fgd, params.grabcut_iterations, cv2.GC_INIT_WITH_MASK)
+    cv2.grabCut(image, init, (0, 0, 1, 1), bgd, fgd, params.grabcut_iterations, cv2.GC_INIT_WITH_MASK)
     out = ((init == cv2.GC_FGD) | (init == cv2.GC_PR_FGD)).astype(np.uint8) * 255
     up = cv2.resize(out, (w, h), interpolation=cv2.INTER_LINEAR) if scale < 1.0 else out
     result: NDArray[np.bool_] = up > 127
@@ -60,4 +60,33 @@ def _shrink(mask: NDArray[np.bool_], size: tuple[int, int]) -> NDArray[np.bool_]
         return mask
     up = cv2.resize(mask.astype(np.uint8) * 255, size, interpolation=cv2.INTER_AREA)
     out: NDArray[np.bool_] = up > 127
+    return out
+
+
+def edge_log_odds(image_bgr: NDArray[np.uint8], params: FloorParams) -> NDArray[np.float64]:
+    """Per-pixel log-odds penalty above the first strong roughly-horizontal edge of each column.
+
+    Scanning up each column from the bottom row, the first Canny edge whose gradient is mostly
+    vertical (``|gy| > |gx| / 2``: a wall-floor line, not a door frame) is taken as the floor's
+    far boundary; pixels above it get ``-edge_penalty``, those below 0.
+
+    Args:
+        image_bgr: (H, W, 3) uint8 working image.
+        params: ``edge_penalty``, ``edge_canny_low``, ``edge_canny_high``.
+
+    Returns:
+        (H, W) float64 log-odds term.
+    """
+    gray = cv2.cvtColor(image_bgr, cv2.COLOR_BGR2GRAY)
+    edges = cv2.Canny(gray, params.edge_canny_low, params.edge_canny_high) > 0
+    gx = cv2.Sobel(gray, cv2.CV_32F, 1, 0, ksize=3)
+    gy = cv2.Sobel(gray, cv2.CV_32F, 0, 1, ksize=3)
+    horizontal = edges & (np.abs(gy) > 0.5 * np.abs(gx))
+    h = gray.shape[0]
+    skip = max(1, round(h * params.edge_skip))
+    flipped = horizontal[::-1][skip:]
+    hit = flipped.any(axis=0)
+    first = np.where(hit, h - 1 - skip - np.argmax(flipped, axis=0), -1)
+    above = np.arange(h)[:, None] < first[None, :]
+    out: NDArray[np.float64] = np.where(above, -params.edge_penalty, 0.0)
     return out

@@ -13,6 +13,7 @@ from imgnav.adapters.mcap import open_session
 from imgnav.errors import ShapeError
 from imgnav.params import FloorParams
 from imgnav.perception.floor import FloorMethod, FloorModel, segment_floor
+from imgnav.perception.floor_refine import edge_log_odds, grabcut_refine
 from imgnav.perception.floor_seed import seed_mask
 from imgnav.perception.histogram import entropy_threshold, membership_scores
 
@@ -117,6 +118,38 @@ def test_default_matches_the_simulator_truth() -> None:
     scores = []
     for image, truth in _floor_views(6):
         result = segment_floor(image, model)
+        model = result.model
+        scores.append(_iou(result.mask, truth))
+    assert float(np.mean(scores)) >= 0.85
+
+
+def test_edge_cue_penalises_above_the_first_horizontal_edge() -> None:
+    image = _room(np.random.default_rng(2))  # floor below row 40, wall above
+    penalty = edge_log_odds(image, FloorParams(edge_penalty=2.0))
+    assert penalty.shape == (120, 160)
+    assert (penalty[:35, 20:140] == -2.0).all()  # above the wall-floor line
+    assert (penalty[45:, 20:140] == 0.0).all()  # the floor below it
+
+
+def test_grabcut_refine_moves_a_rough_mask_onto_the_boundary() -> None:
+    image = _room(np.random.default_rng(3))
+    params = FloorParams(grabcut_iterations=2)
+    rough = np.zeros((120, 160), dtype=bool)
+    rough[55:] = True  # the first pass missed the top of the floor
+    rough[30:40, 60:100] = True  # and took a bit of wall
+    refined = grabcut_refine(image, rough, seed_mask((120, 160), params), params)
+    truth = np.zeros((120, 160), dtype=bool)
+    truth[40:] = True
+    assert _iou(refined, truth) > _iou(rough, truth)
+    assert _iou(refined, truth) > 0.95
+
+
+def test_default_with_grabcut_matches_the_simulator_truth() -> None:
+    params = FloorParams(grabcut_iterations=1)
+    model = None
+    scores = []
+    for image, truth in _floor_views(3):
+        result = segment_floor(image, model, params)
         model = result.model
         scores.append(_iou(result.mask, truth))
     assert float(np.mean(scores)) >= 0.85
