@@ -10,6 +10,7 @@ import pytest
 
 from imgnav.adapters.mcap import ImageFormat, SessionWriter
 from imgnav.session import CameraCalibration, Frame, GroundTruth, HeadAngles, Pose2D
+from imgnav.sim.world import Material, MaterialKind, Obstacle, Wall, World
 
 SHARED_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
 
@@ -54,3 +55,19 @@ def shared(*parts: str) -> Path:
     if not path.exists():
         pytest.skip(f"{path} not present")
     return path
+
+
+PAINT = Material(MaterialKind.PAINT, (0.8, 0.8, 0.8))
+
+
+def box_world(*obstacles: Obstacle, walls: bool = True, size_m: float = 4.0) -> World:
+    """A square room of painted walls (or no walls) with a tiled floor and the given obstacles."""
+    s = size_m
+    box = (Wall(points=((0, 0), (s, 0), (s, s), (0, s), (0, 0)), material=PAINT),) if walls else ()
+    return World(
+        name="box",
+        walls=box,
+        floor=Material(MaterialKind.TILES, (0.6, 0.6, 0.6)),
+        ceiling=Material(MaterialKind.CEILING, (0.9, 0.9, 0.9)),
+        obstacles=obstacles,
+    )

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+from synthetic import PAINT, box_world
 
 from imgnav.errors import ConfigError, InputError
 from imgnav.session.model import Pose2D
@@ -23,21 +24,13 @@ from imgnav.sim.robot import (
     turn,
     wrap_angle,
 )
-from imgnav.sim.world import Material, MaterialKind, Obstacle, Wall, World
+from imgnav.sim.world import Obstacle
 
-_PAINT = Material(MaterialKind.PAINT, (0.8, 0.8, 0.8))
+_PAINT = PAINT
 _QUIET = RobotParams(wheel_scale_std=0.0, wheel_noise_std_per_sqrt_m=0.0)
 
 
-def _world(*obstacles: Obstacle, walls: bool = True) -> World:
-    box = (Wall(points=((0, 0), (4, 0), (4, 4), (0, 4), (0, 0)), material=_PAINT),) if walls else ()
-    return World(
-        name="box",
-        walls=box,
-        floor=Material(MaterialKind.TILES, (0.6, 0.6, 0.6)),
-        ceiling=Material(MaterialKind.CEILING, (0.9, 0.9, 0.9)),
-        obstacles=obstacles,
-    )
+_world = box_world
 
 
 _CRATE = Obstacle("crate", ((2.5, 1.5), (3.0, 1.5), (3.0, 2.5), (2.5, 2.5)), 0.5, _PAINT)
