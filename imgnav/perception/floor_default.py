@@ -32,7 +32,7 @@ from numpy.typing import NDArray
 
 from imgnav.params import FloorParams
 from imgnav.perception.floor_model import FloorModel, FloorResult
-from imgnav.perception.floor_refine import edge_log_odds, grabcut_refine
+from imgnav.perception.floor_refine import edge_bounded_growth, edge_log_odds, grabcut_refine
 from imgnav.perception.floor_seed import full_mask, seed_check, seed_mask, work_image
 from imgnav.perception.histogram import (
     blend_histograms,
@@ -71,6 +71,8 @@ def segment_floor_default(image_bgr: NDArray[np.uint8], model: FloorModel, param
     seeded = np.zeros(n, dtype=bool) if check.blocked else _seed_segments(labels, seed, n)
     extra = edge_log_odds(small, params) if first and params.edge_penalty > 0.0 else None
     floor = _classify(floor_hist, background_hist, bins, labels, n, params, extra) | seeded
+    if params.grow_edge_max > 0.0 and (first or not params.grow_first_only) and not check.blocked:
+        floor = edge_bounded_growth(small, labels, floor, seeded, params)
     if params.refit:
         refit_floor = histogram_from_bins(bins[floor[labels]], n_bins(params))
         refit_background = histogram_from_bins(bins[~floor[labels]], n_bins(params))

@@ -90,3 +90,54 @@ def edge_log_odds(image_bgr: NDArray[np.uint8], params: FloorParams) -> NDArray[
     above = np.arange(h)[:, None] < first[None, :]
     out: NDArray[np.float64] = np.where(above, -params.edge_penalty, 0.0)
     return out
+
+
+def edge_bounded_growth(
+    image_bgr: NDArray[np.uint8],
+    labels: NDArray[np.int32],
+    floor: NDArray[np.bool_],
+    seeded: NDArray[np.bool_],
+    params: FloorParams,
+) -> NDArray[np.bool_]:
+    """Floor superpixels reachable from the seeded ones without crossing a strong edge.
+
+    Two adjacent superpixels are linked when the fraction of their shared boundary that lies on
+    a Canny edge (either pixel of a boundary pair) is below ``grow_edge_max``; the floor is grown
+    from the seeded superpixels over links between floor superpixels.
+
+    Args:
+        image_bgr: (H, W, 3) uint8 working image.
+        labels: (H, W) superpixel labels.
+        floor: (n,) bool colour classification of the superpixels.
+        seeded: (n,) bool superpixels of the seed trapezoid.
+        params: ``grow_edge_max``, ``edge_canny_low``, ``edge_canny_high``.
+
+    Returns:
+        (n,) bool the reached floor superpixels.
+    """
+    n = floor.shape[0]
+    gray = cv2.cvtColor(image_bgr, cv2.COLOR_BGR2GRAY)
+    edges = cv2.Canny(gray, params.edge_canny_low, params.edge_canny_high) > 0
+    pairs = [
+        (labels[:, :-1], labels[:, 1:], edges[:, :-1] | edges[:, 1:]),
+        (labels[:-1], labels[1:], edges[:-1] | edges[1:]),
+    ]
+    first = np.concatenate([p[0].ravel() for p in pairs]).astype(np.int64)
+    second = np.concatenate([p[1].ravel() for p in pairs]).astype(np.int64)
+    on_edge = np.concatenate([p[2].ravel() for p in pairs]).astype(np.float64)
+    cross = first != second
+    key = np.minimum(first, second)[cross] * n + np.maximum(first, second)[cross]
+    counts = np.bincount(key, minlength=n * n)
+    hits = np.bincount(key, weights=on_edge[cross], minlength=n * n)
+    links = np.nonzero(counts)[0]
+    u, v = links // n, links % n
+    weak = (hits[links] / counts[links] < params.grow_edge_max) & floor[u] & floor[v]
+    u, v = u[weak], v[weak]
+    reached = seeded & floor
+    while True:
+        grown = reached.copy()
+        grown[v[reached[u]]] = True
+        grown[u[reached[v]]] = True
+        if (grown == reached).all():
+            return reached | seeded
+        reached = grown

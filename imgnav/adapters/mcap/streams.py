@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from imgnav.adapters.mcap import messages, topics
+from imgnav.adapters.mcap import messages, result_messages, topics
 from imgnav.adapters.mcap.decoding import ChannelDecoders
 from imgnav.adapters.mcap.scan import McapScan
 from imgnav.errors import SessionError
@@ -132,7 +132,7 @@ def collect_aux(scan: McapScan, decoders: ChannelDecoders, sel: TopicSelection) 
             elif name in topics.STRING_TYPES:
                 aux.frame_ids[t] = messages.string_from_msg(msg)
             elif name in topics.LASER_SCAN_TYPES:
-                aux.truth_ranges.add(stamp, messages.polar_from_laser_scan(msg))
+                aux.truth_ranges.add(stamp, result_messages.polar_from_laser_scan(msg))
             else:
                 truth[topic].add(stamp, messages.pose_from_pose_stamped(msg))
         except (SessionError, ValueError, TypeError, AttributeError, KeyError, IndexError, UnicodeError):
@@ -194,7 +194,7 @@ def frames_from_images(
         truth_pose: Pose2D | None = _nearest(aux.truth_pose, stamp, sel.sync_tolerance_ns)
         truth_ranges: PolarRange | None = _nearest(aux.truth_ranges, stamp, 0)
         mask_msg = masks.pop(message.log_time, None)
-        mask = messages.mask_from_msg(mask_msg) if mask_msg is not None else None
+        mask = result_messages.mask_from_msg(mask_msg) if mask_msg is not None else None
         yield Frame(
             frame_id=aux.frame_ids.get(message.log_time, f"{index:06d}"),
             stamp_ns=stamp,

@@ -18,7 +18,7 @@ from mcap_ros2.writer import Writer as Ros2Writer
 from numpy.typing import NDArray
 
 from imgnav import __version__
-from imgnav.adapters.mcap import messages, topics
+from imgnav.adapters.mcap import messages, result_messages, topics
 from imgnav.errors import SessionError
 from imgnav.session import CameraCalibration, Frame, PolarRange
 
@@ -159,26 +159,26 @@ class SessionWriter:
             self.write_message(topics.TRUTH_POSE_TOPIC, "geometry_msgs/msg/PoseStamped", msg_gt, t)
         if truth.floor_mask is not None:
             optical = frame.calibration.frame_id if frame.calibration is not None else "camera_optical"
-            msg_mask = messages.mask_image_msg(t, truth.floor_mask, optical)
+            msg_mask = result_messages.mask_image_msg(t, truth.floor_mask, optical)
             self.write_message(topics.TRUTH_MASK_TOPIC, "sensor_msgs/msg/Image", msg_mask, t)
         if truth.ranges is not None:
-            msg_scan = messages.laser_scan_msg(t, truth.ranges, topics.BASE_FRAME)
+            msg_scan = result_messages.laser_scan_msg(t, truth.ranges, topics.BASE_FRAME)
             self.write_message(topics.TRUTH_RANGE_TOPIC, "sensor_msgs/msg/LaserScan", msg_scan, t)
 
     def write_floor_mask(self, stamp_ns: int, mask: NDArray[np.bool_], topic: str = "/imgnav/floor_mask") -> None:
         """A segmentation result as a mono8 image (255 = floor), stamped like its camera frame."""
-        self.write_message(topic, "sensor_msgs/msg/Image", messages.mask_image_msg(stamp_ns, mask, "camera_optical"),
-                           stamp_ns)  # fmt: skip
+        msg = result_messages.mask_image_msg(stamp_ns, mask, "camera_optical")
+        self.write_message(topic, "sensor_msgs/msg/Image", msg, stamp_ns)
 
     def write_polar(self, stamp_ns: int, polar: PolarRange, topic: str = "/imgnav/polar") -> None:
         """A polar range plot as a LaserScan in base_link (unknown bearings become NaN)."""
-        msg = messages.laser_scan_msg(stamp_ns, polar, topics.BASE_FRAME)
+        msg = result_messages.laser_scan_msg(stamp_ns, polar, topics.BASE_FRAME)
         self.write_message(topic, "sensor_msgs/msg/LaserScan", msg, stamp_ns)
 
     def write_frontiers(self, stamp_ns: int, frontiers: list[tuple[float, float]],
                         topic: str = "/imgnav/frontiers") -> None:  # fmt: skip
         """Frontiers (bearing_rad, distance_m) as a foxglove SceneUpdate in base_link."""
-        msg = messages.frontier_scene_msg(stamp_ns, frontiers, topics.BASE_FRAME)
+        msg = result_messages.frontier_scene_msg(stamp_ns, frontiers, topics.BASE_FRAME)
         self.write_message(topic, "foxglove_msgs/msg/SceneUpdate", msg, stamp_ns)
 
     def close(self) -> Path:
