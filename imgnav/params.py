@@ -90,8 +90,9 @@ class FloorParams:
     edge_canny_low: float = 50.0  # its Canny thresholds (working-resolution grey levels)
     edge_canny_high: float = 150.0
     edge_skip: float = 0.05  # the scan starts this fraction of the height above the bottom row
-    grow_edge_max: float = 0.0  # default: grow floor superpixels across boundaries less edged than this (0 = off)
+    grow_edge_max: float = 0.5  # default: grow floor superpixels across boundaries less edged than this (0 = off)
     grow_first_only: bool = True  # ...on a first view only
+    background_above_edge: bool = False  # default, first view: background also above the first edge (off: sim)
 
 
 # --- horizons and frontiers ([S08] Sect. II-B); owned by imgnav/perception/horizon.py, frontier.py ---

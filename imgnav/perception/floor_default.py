@@ -15,10 +15,16 @@ what measured better on the simulator and floor-dev (ablation in ``benchmarks/fl
   first strong roughly-horizontal edge, scanning up from the bottom (the wall-floor line), get a
   log-odds penalty (``edge_penalty``; on later frames of a session it cost IoU on the simulator
   runs, whose floors have grid lines, so it is applied to the first view only);
+* on a first view, edge-bounded growth (:func:`floor_refine.edge_bounded_growth`): floor
+  superpixels are kept only when reachable from the seed across superpixel boundaries that are
+  less than ``grow_edge_max`` on Canny edges (on every frame it cost sim IoU: floor grid lines);
 * the floor kept only where connected to the seed region, closed morphologically, and small
   holes filled.
 
-Optional, off by default because they measured worse: a second pass with both models refitted
+Optional, off by default because they measured worse: a first-view background model learned
+also above each column's first horizontal edge (``background_above_edge``: +0.02 floor-dev IoU,
+but the simulator's floor grid lines make it learn the floor as background, first-view IoU
+0.87 -> 0.38); a second pass with both models refitted
 to the first (``refit``) [S08]'s texture cue from the seed superpixels (``use_texture``), and a GrabCut boundary
 refinement (``grabcut_iterations``, :mod:`floor_refine`): +0.02-0.03 floor-dev IoU for 3-6 ms a
 frame, over the time budget.
@@ -67,9 +73,10 @@ def segment_floor_default(image_bgr: NDArray[np.uint8], model: FloorModel, param
         model = FloorModel.empty(params)
     first = model.frames == 0
     floor_hist = histogram_from_bins(bins[seed], n_bins(params)) if first else model.floor_hist
-    background_hist = _first_background(bins, floor_hist, params) if first else model.background_hist
-    seeded = np.zeros(n, dtype=bool) if check.blocked else _seed_segments(labels, seed, n)
     extra = edge_log_odds(small, params) if first and params.edge_penalty > 0.0 else None
+    above = extra < 0.0 if extra is not None and params.background_above_edge else None
+    background_hist = _first_background(bins, floor_hist, params, above) if first else model.background_hist
+    seeded = np.zeros(n, dtype=bool) if check.blocked else _seed_segments(labels, seed, n)
     floor = _classify(floor_hist, background_hist, bins, labels, n, params, extra) | seeded
     if params.grow_edge_max > 0.0 and (first or not params.grow_first_only) and not check.blocked:
         floor = edge_bounded_growth(small, labels, floor, seeded, params)
@@ -95,12 +102,22 @@ def segment_floor_default(image_bgr: NDArray[np.uint8], model: FloorModel, param
 
 
 def _first_background(
-    bins: NDArray[np.intp], floor_hist: NDArray[np.float64], params: FloorParams
+    bins: NDArray[np.intp],
+    floor_hist: NDArray[np.float64],
+    params: FloorParams,
+    above: NDArray[np.bool_] | None = None,
 ) -> NDArray[np.float64]:
-    """Background colours of a first view: the top band's pixels that the floor histogram does not explain."""
-    band = bins[: max(1, round(bins.shape[0] * params.background_height))]
+    """Background colours of a first view: the top band's pixels that the floor histogram does not explain.
+
+    With ``above`` (pixels above each column's first horizontal edge), those pixels count too.
+    """
+    region = np.zeros(bins.shape, dtype=bool)
+    region[: max(1, round(bins.shape[0] * params.background_height))] = True
+    if above is not None:
+        region |= above
     T = entropy_threshold(floor_hist, params.entropy_scale)
-    return histogram_from_bins(band[floor_hist[band] <= T], n_bins(params))
+    candidates = bins[region]
+    return histogram_from_bins(candidates[floor_hist[candidates] <= T], n_bins(params))
 
 
 def _classify(

@@ -13,7 +13,7 @@ from imgnav.adapters.mcap import open_session
 from imgnav.errors import ShapeError
 from imgnav.params import FloorParams
 from imgnav.perception.floor import FloorMethod, FloorModel, segment_floor
-from imgnav.perception.floor_refine import edge_log_odds, grabcut_refine
+from imgnav.perception.floor_refine import edge_bounded_growth, edge_log_odds, grabcut_refine
 from imgnav.perception.floor_seed import seed_mask
 from imgnav.perception.histogram import entropy_threshold, membership_scores
 
@@ -153,3 +153,15 @@ def test_default_with_grabcut_matches_the_simulator_truth() -> None:
         model = result.model
         scores.append(_iou(result.mask, truth))
     assert float(np.mean(scores)) >= 0.85
+
+
+def test_edge_bounded_growth_stops_at_a_strong_edge() -> None:
+    image = np.full((40, 40, 3), 100, dtype=np.uint8)
+    image[:, 20:] = 220  # a vertical step edge between the two halves
+    labels = np.where(np.arange(40)[None, :] < 20, 0, 1).astype(np.int32).repeat(40, axis=0)
+    floor = np.array([True, True])
+    seeded = np.array([True, False])
+    reached = edge_bounded_growth(image, labels, floor, seeded, FloorParams(grow_edge_max=0.5))
+    assert reached.tolist() == [True, False]
+    flat = np.full((40, 40, 3), 100, dtype=np.uint8)
+    assert edge_bounded_growth(flat, labels, floor, seeded, FloorParams(grow_edge_max=0.5)).tolist() == [True, True]
