@@ -69,7 +69,12 @@ def iter_inputs(
             if path.is_dir():
                 yield from _from_images(list_images(path), str(path), calibration, require_colour)
             elif path.suffix.lower() == ".mcap":
-                for frame in open_session(path, selection).frames():
+                session = open_session(path, selection)
+                if session.image_topic is None:
+                    listing = ", ".join(sorted(session.topic_types)) or "none"
+                    msg = f"{path}: no image topic (topics: {listing}); pass --image-topic"
+                    raise InputError(msg)
+                for frame in session.frames():
                     yield SourcedFrame(str(path), frame, True)
             elif path.suffix.lower() in IMAGE_SUFFIXES or path.is_file():
                 yield from _from_images([path], str(path), calibration, require_colour)

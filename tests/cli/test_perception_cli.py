@@ -61,6 +61,16 @@ def test_bad_inputs_are_reported_and_the_others_still_processed(tmp_path: Path) 
     assert (tmp_path / "out" / "masks" / "good.png").exists()
 
 
+def test_a_session_without_images_is_bad_input(tmp_path: Path) -> None:
+    from synthetic import SHARED_DATA
+
+    bag = SHARED_DATA / "ros2-bags" / "evo" / "nav2_turtlebot.mcap"
+    if not bag.exists():
+        pytest.skip("shared data absent")
+    r = imgnav("segment", bag, "-o", tmp_path / "out")
+    assert r.returncode == 1 and "no image topic" in r.stderr and "/odom" in r.stderr
+
+
 def test_nothing_processable_exits_1(tmp_path: Path) -> None:
     text = tmp_path / "notes.txt"
     text.write_text("no")
