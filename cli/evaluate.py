@@ -9,18 +9,24 @@ import typer
 from rich.table import Table
 
 from imgnav.adapters.config_files import load_robot_profile
+from imgnav.adapters.world_files import load_params
 from imgnav.api.evaluate import SegmentEval, eval_horizons_session, eval_segment_images, eval_segment_sessions
 from imgnav.api.perception import HorizonOptions, SegmentOptions
 from imgnav.errors import ConfigError, ExitCode
+from imgnav.params import Params
 from imgnav.perception.floor import FloorMethod
 from imgnav.session import RobotProfile
 
-from .options import JsonFlag
+from .options import JsonFlag, ParamsFile
 from .progress import frame_counter
 from .render import out, print_json, print_problem
 
 app = typer.Typer(help="Score segmentation and horizons against ground truth.", no_args_is_help=True)
 Method = Annotated[FloorMethod, typer.Option("--method", help="Floor segmentation: default, or s08.")]
+
+
+def _params(path: Path | None) -> Params:
+    return load_params(path) if path is not None else Params()
 
 
 def _print_segment(result: SegmentEval) -> None:
@@ -45,10 +51,11 @@ def segment_command(
     all_views: Annotated[bool, typer.Option("--all-views", help="Score zero-tilt views too.")] = False,
     worst: Annotated[int, typer.Option("--worst", help="Write overlays of the N worst frames.")] = 0,
     worst_dir: Annotated[Path, typer.Option("--worst-dir", help="Folder for those overlays.")] = Path("out/worst"),
+    params: ParamsFile = None,
     json: JsonFlag = False,
 ) -> None:
     """Per-frame and mean IoU, precision and recall; per-session (or per-clip) means."""
-    options = SegmentOptions(method, floor_views_only=not all_views)
+    options = SegmentOptions(method, _params(params), floor_views_only=not all_views)
     with frame_counter("eval") as tick:
         if sessions:
             result = eval_segment_sessions(sessions, options, worst_dir if worst else None, worst, tick)
@@ -73,11 +80,12 @@ def horizons_command(
     robot: Annotated[Path | None, typer.Option("--robot", help="Robot profile TOML.")] = None,
     method: Method = FloorMethod.DEFAULT,
     near: Annotated[float, typer.Option("--near", help="Relative errors within this range, m.")] = 3.0,
+    params: ParamsFile = None,
     json: JsonFlag = False,
 ) -> None:
     """Range error (median absolute, relative within 3 m) and frontier precision/recall vs the truth."""
     profile = load_robot_profile(robot) if robot is not None else RobotProfile()
-    options = HorizonOptions(profile, None, SegmentOptions(method, floor_views_only=True))
+    options = HorizonOptions(profile, None, SegmentOptions(method, _params(params), floor_views_only=True))
     with frame_counter("eval") as tick:
         result = eval_horizons_session(session, options, near, tick)
     if json:

@@ -14,6 +14,9 @@ ImageTopic = Annotated[str | None, typer.Option("--image-topic", help="Image top
 CalibTopic = Annotated[str | None, typer.Option("--calib-topic", help="CameraInfo topic (default: by type).")]
 OdomTopic = Annotated[str | None, typer.Option("--odom-topic", help="Odometry topic (default: by type, else /tf).")]
 HeadTopic = Annotated[str | None, typer.Option("--head-topic", help="JointState topic with pan/tilt.")]
+ParamsFile = Annotated[
+    Path | None, typer.Option("--params", help="TOML of stage parameters ([floor], [horizon], [frontier]...).")
+]
 Exposure = Annotated[float, typer.Option("--exposure", help="Global exposure gain (lighting change).")]
 Noise = Annotated[float, typer.Option("--noise", help="Gaussian pixel noise, 8-bit units.")]
 Blur = Annotated[float, typer.Option("--blur", help="Gaussian blur sigma, pixels (0: none).")]

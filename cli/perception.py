@@ -15,12 +15,14 @@ import typer
 from imgnav.adapters.config_files import load_calibration, load_robot_profile
 from imgnav.adapters.frame_sources import InputFailure
 from imgnav.adapters.mcap import TopicSelection
+from imgnav.adapters.world_files import load_params
 from imgnav.api.perception import HorizonOptions, SegmentOptions, horizons_inputs, segment_inputs
 from imgnav.errors import ExitCode
+from imgnav.params import Params
 from imgnav.perception.floor import FloorMethod
 from imgnav.session import RobotProfile
 
-from .options import ImageTopic, JsonFlag
+from .options import ImageTopic, JsonFlag, ParamsFile
 from .progress import frame_counter
 from .render import print_json, print_problem
 
@@ -29,6 +31,10 @@ OutDir = Annotated[Path, typer.Option("-o", "--output", help="Folder for the res
 Method = Annotated[FloorMethod, typer.Option("--method", help="Floor segmentation: default, or s08 (the paper's).")]
 Independent = Annotated[bool, typer.Option("--independent", help="A fresh floor model per frame (unrelated photos).")]
 ResultsMcap = Annotated[Path | None, typer.Option("--mcap", help="Also write results into this MCAP (Foxglove).")]
+
+
+def _params(path: Path | None) -> Params:
+    return load_params(path) if path is not None else Params()
 
 
 def _finish(failures: tuple[InputFailure, ...], done: int) -> None:
@@ -46,11 +52,11 @@ def segment_command(
     floor_views: Annotated[bool, typer.Option("--floor-views", help="Only frames with the head tilted down.")] = False,
     mcap: ResultsMcap = None,
     image_topic: ImageTopic = None,
+    params: ParamsFile = None,
     json: JsonFlag = False,
 ) -> None:
     """Segment the floor ([S08] II-A): OUT/masks/FRAME.png (255 floor) and OUT/overlays/FRAME.jpg."""
-    options = SegmentOptions(method, independent=independent, floor_views_only=floor_views,
-                             selection=TopicSelection(image=image_topic), results_mcap=mcap)  # fmt: skip
+    options = SegmentOptions(method, _params(params), independent, floor_views, TopicSelection(image=image_topic), mcap)
     with frame_counter("segment") as tick:
         report = segment_inputs(inputs, output, options, on_frame=tick)
     if json:
@@ -69,12 +75,13 @@ def horizons_command(
     method: Method = FloorMethod.DEFAULT,
     independent: Independent = False,
     mcap: ResultsMcap = None,
+    params: ParamsFile = None,
     json: JsonFlag = False,
 ) -> None:
     """Polar plot d(theta) per stop and its frontiers ([S08] II-B), as JSON and OUT/polar/STOP.png."""
     profile = load_robot_profile(robot) if robot is not None else RobotProfile()
     calibration = load_calibration(calib) if calib is not None else None
-    seg = SegmentOptions(method, independent=independent, floor_views_only=True, results_mcap=mcap)
+    seg = SegmentOptions(method, _params(params), independent=independent, floor_views_only=True, results_mcap=mcap)
     options = HorizonOptions(profile, calibration, seg)
     with frame_counter("horizons") as tick:
         report = horizons_inputs(inputs, output, options, on_frame=tick)

@@ -7,7 +7,7 @@ are errors) and command-line flags override it; outputs record the resolved valu
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import StrEnum
 
 
@@ -86,13 +86,36 @@ class FloorParams:
     use_texture: bool = False  # default method: apply [S08]'s texture cue as well
     grabcut_iterations: int = 0  # default method: GrabCut refinement iterations (0 = off)
     grabcut_width_px: int = 96  # default method: GrabCut runs at this width
-    edge_penalty: float = 2.0  # default, first view: log-odds above each column's first horizontal edge (0 = off)
+    edge_penalty: float = 0.0  # default: log-odds above each column's first horizontal edge (0 = off; sim grid)
     edge_canny_low: float = 50.0  # its Canny thresholds (working-resolution grey levels)
     edge_canny_high: float = 150.0
     edge_skip: float = 0.05  # the scan starts this fraction of the height above the bottom row
-    grow_edge_max: float = 0.5  # default: grow floor superpixels across boundaries less edged than this (0 = off)
-    grow_first_only: bool = True  # ...on a first view only
-    background_above_edge: bool = False  # default, first view: background also above the first edge (off: sim)
+    grow_edge_max: float = 0.0  # default: grow floor superpixels across boundaries less edged than this (0 = off)
+    # A first view (no carried model, or one that has learned nothing) has no learned floor, so it
+    # leans on geometry and position: the default method then uses these in place of the fields
+    # without the prefix (``FloorParams.first_view``); later frames of a session use the plain ones.
+    # Tuned on floor-dev, 2-fold by clip (benchmarks/floor_search.py).
+    first_view_prior_strength: float = 1.0
+    first_view_background_height: float = 0.2
+    first_view_background_weight: float = 0.5
+    first_view_background_above_edge: bool = False  # background also learned above each column's first edge
+    first_view_edge_penalty: float = 2.0
+    first_view_grow_edge_max: float = 0.5
+    first_view_grabcut_iterations: int = 0
+    first_view_grabcut_width_px: int = 96
+
+    def first_view(self) -> FloorParams:
+        """These parameters with the ``first_view_*`` values in place of their plain counterparts."""
+        return replace(
+            self,
+            prior_strength=self.first_view_prior_strength,
+            background_height=self.first_view_background_height,
+            background_weight=self.first_view_background_weight,
+            edge_penalty=self.first_view_edge_penalty,
+            grow_edge_max=self.first_view_grow_edge_max,
+            grabcut_iterations=self.first_view_grabcut_iterations,
+            grabcut_width_px=self.first_view_grabcut_width_px,
+        )
 
 
 # --- horizons and frontiers ([S08] Sect. II-B); owned by imgnav/perception/horizon.py, frontier.py ---

@@ -1,4 +1,4 @@
-"""Simulator world files (TOML): the built-in worlds shipped with imgnav, or a user's own file."""
+"""TOML files: simulator worlds (built in, or a user's own) and stage parameters (``--params``)."""
 
 from __future__ import annotations
 
@@ -7,6 +7,8 @@ from importlib import resources
 from pathlib import Path
 
 from imgnav.errors import ConfigError
+from imgnav.params import Params
+from imgnav.params_schema import params_from_dict
 from imgnav.sim.world import World
 from imgnav.sim.world_schema import world_from_dict
 
@@ -45,3 +47,19 @@ def _parse(text: str, source: str) -> World:
         msg = f"{source}: TOML syntax error: {err}; fix the file"
         raise ConfigError(msg) from err
     return world_from_dict(data, source)
+
+
+def load_params(path: Path) -> Params:
+    """Stage parameters from a TOML file (``[floor]``, ``[horizon]``, ``[frontier]``, ...)."""
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as err:
+        reason = getattr(err, "strerror", None) or "not a UTF-8 text file"
+        msg = f"{path}: {reason}; pass --params with a TOML file of [stage] tables"
+        raise ConfigError(msg) from err
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        msg = f"{path}: TOML syntax error: {err}; fix the file"
+        raise ConfigError(msg) from err
+    return params_from_dict(data, str(path))

@@ -60,6 +60,8 @@ class SegmentReport:
     output: Path
     frames: tuple[FrameSegmentation, ...]
     failures: tuple[InputFailure, ...]
+    method: str = ""
+    params: Params | None = None  # the resolved parameters, recorded with every result
 
 
 def _is_floor_view(frame: Frame) -> bool:
@@ -116,7 +118,7 @@ def segment_inputs(inputs: list[Path], output: Path, options: SegmentOptions | N
     finally:
         if writer is not None:
             writer.close()
-    return SegmentReport(Path(output), tuple(done), tuple(failures))
+    return SegmentReport(Path(output), tuple(done), tuple(failures), str(opts.method), opts.params)
 
 
 def _write_segmentation(output: Path, item: SourcedFrame, result: FloorResult) -> FrameSegmentation:
@@ -147,6 +149,7 @@ class HorizonReport:
     output: Path
     stops: tuple[StopHorizon, ...]
     failures: tuple[InputFailure, ...]
+    params: Params | None = None  # the resolved parameters, recorded with every result
 
 
 @dataclass
@@ -233,7 +236,7 @@ def horizons_inputs(inputs: list[Path], output: Path, options: HorizonOptions | 
     finally:
         if writer is not None:
             writer.close()
-    return HorizonReport(Path(output), tuple(stops), tuple(failures))
+    return HorizonReport(Path(output), tuple(stops), tuple(failures), opts.segment.params)
 
 
 def _write_stop(writer: SessionWriter, stop: _Stop, polar: PolarRange, frontiers: tuple[Frontier, ...]) -> None:

@@ -72,23 +72,24 @@ def segment_floor_default(image_bgr: NDArray[np.uint8], model: FloorModel, param
     if check.new_floor:
         model = FloorModel.empty(params)
     first = model.frames == 0
-    floor_hist = histogram_from_bins(bins[seed], n_bins(params)) if first else model.floor_hist
-    extra = edge_log_odds(small, params) if first and params.edge_penalty > 0.0 else None
-    above = extra < 0.0 if extra is not None and params.background_above_edge else None
-    background_hist = _first_background(bins, floor_hist, params, above) if first else model.background_hist
+    p = params.first_view() if first else params
+    floor_hist = histogram_from_bins(bins[seed], n_bins(p)) if first else model.floor_hist
+    extra = edge_log_odds(small, p) if p.edge_penalty > 0.0 else None
+    above = extra < 0.0 if extra is not None and first and p.first_view_background_above_edge else None
+    background_hist = _first_background(bins, floor_hist, p, above) if first else model.background_hist
     seeded = np.zeros(n, dtype=bool) if check.blocked else _seed_segments(labels, seed, n)
-    floor = _classify(floor_hist, background_hist, bins, labels, n, params, extra) | seeded
-    if params.grow_edge_max > 0.0 and (first or not params.grow_first_only) and not check.blocked:
-        floor = edge_bounded_growth(small, labels, floor, seeded, params)
-    if params.refit:
-        refit_floor = histogram_from_bins(bins[floor[labels]], n_bins(params))
-        refit_background = histogram_from_bins(bins[~floor[labels]], n_bins(params))
-        floor = _classify(refit_floor, refit_background, bins, labels, n, params) | seeded
-    if params.use_texture:
-        floor &= ~non_floor_from_texture(texture_boundaries(small, labels, params), seeded)
-    mask_small = _clean(floor[labels], seed, params)
-    if params.grabcut_iterations > 0 and not check.blocked:
-        mask_small = _clean(grabcut_refine(small, mask_small, seed, params), seed, params)
+    floor = _classify(floor_hist, background_hist, bins, labels, n, p, extra) | seeded
+    if p.grow_edge_max > 0.0 and not check.blocked:
+        floor = edge_bounded_growth(small, labels, floor, seeded, p)
+    if p.refit:
+        refit_floor = histogram_from_bins(bins[floor[labels]], n_bins(p))
+        refit_background = histogram_from_bins(bins[~floor[labels]], n_bins(p))
+        floor = _classify(refit_floor, refit_background, bins, labels, n, p) | seeded
+    if p.use_texture:
+        floor &= ~non_floor_from_texture(texture_boundaries(small, labels, p), seeded)
+    mask_small = _clean(floor[labels], seed, p)
+    if p.grabcut_iterations > 0 and not check.blocked:
+        mask_small = _clean(grabcut_refine(small, mask_small, seed, p), seed, p)
     mask = full_mask(mask_small, image_bgr.shape[:2])
     if check.blocked:
         return FloorResult(mask=mask, confidence=check.agreement, blocked=True, model=model)

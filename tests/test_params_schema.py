@@ -1,0 +1,54 @@
+"""Stage parameters from TOML: replaced fields, degrees, unknown keys and wrong types rejected."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pytest
+
+from imgnav.adapters.world_files import load_params
+from imgnav.errors import ConfigError
+from imgnav.params import Params
+from imgnav.params_schema import params_from_dict
+
+
+def test_fields_replaced_and_degrees_converted() -> None:
+    p = params_from_dict(
+        {"frontier": {"min_width_deg": 40, "min_range_m": 0.3}, "floor": {"keep_connected": False}}, "x"
+    )
+    assert p.frontier.min_width_rad == pytest.approx(math.radians(40))
+    assert p.frontier.min_range_m == 0.3
+    assert p.floor.keep_connected is False
+    assert p.horizon == Params().horizon  # untouched stages keep their defaults
+
+
+def test_capture_pans_in_degrees() -> None:
+    p = params_from_dict({"capture": {"floor_pans_deg": [-45, 0, 45]}}, "x")
+    assert p.capture.floor_pans_rad == pytest.approx(tuple(math.radians(a) for a in (-45, 0, 45)))
+
+
+@pytest.mark.parametrize(
+    ("data", "match"),
+    [
+        ({"flor": {}}, "unknown key 'flor'.*did you mean 'floor'"),
+        ({"frontier": {"min_widht_deg": 3}}, "unknown key 'frontier.min_widht_deg'"),
+        ({"frontier": {"min_range_m": "far"}}, "'frontier.min_range_m' must be like 0.25"),
+        ({"floor": {"keep_connected": 1}}, "'floor.keep_connected' must be like True"),
+        ({"floor": 3}, r"\[floor\] must be a table"),
+    ],
+)
+def test_bad_values_name_the_key(data: dict[str, object], match: str) -> None:
+    with pytest.raises(ConfigError, match=match):
+        params_from_dict(data, "p.toml")
+
+
+def test_load_params_file(tmp_path: Path) -> None:
+    path = tmp_path / "p.toml"
+    path.write_text("[horizon]\nrange_max_m = 6.0\n")
+    assert load_params(path).horizon.range_max_m == 6.0
+    path.write_text("[horizon\n")
+    with pytest.raises(ConfigError, match="TOML syntax error"):
+        load_params(path)
+    with pytest.raises(ConfigError, match="pass --params"):
+        load_params(tmp_path / "missing.toml")
