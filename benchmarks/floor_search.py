@@ -11,7 +11,8 @@ sweeps, knobs visited in a fixed order, ties keep the current value) tuned on on
 on the other; fold A = Hypersim + Library_01, Mall_03, hospital_01, fold B = Living_room_01,
 corridor_01, lobby_01. The same search on the whole set gives the final choice; the held-out
 scores estimate how well it generalises. The sample runs (sessions, 4 first views) and the
-first-view time per frame are checked for every result. Score: mean IoU over a fold's images.
+first-view time per frame are checked for every result; the GrabCut grid stops where a first
+view would run over ~8 ms at 320x240. Score: mean IoU over a fold's images.
 """
 
 from __future__ import annotations
@@ -22,8 +23,8 @@ import time
 
 import cv2
 import numpy as np
-
 from floor_eval import Image, Mask, clip_of, eval_runs, iou, load_floor_dev, load_runs
+
 from imgnav.params import FloorParams
 from imgnav.perception.floor import FloorMethod, segment_floor
 
@@ -36,8 +37,8 @@ GRID: dict[str, tuple[object, ...]] = {
     "first_view_background_height": (0.1, 0.2, 0.3, 0.4),
     "first_view_background_weight": (0.2, 0.35, 0.5, 0.7),
     "first_view_grow_edge_max": (0.0, 0.3, 0.5, 0.7),
-    "first_view_grabcut_iterations": (0, 1, 2),
-    "first_view_grabcut_width_px": (48, 64, 96),
+    "first_view_grabcut_iterations": (0, 1),  # 2 iterations: ~11.6 ms a first view at 320x240, over 8 ms
+    "first_view_grabcut_width_px": (48, 64),  # 96 px: over the 320x240 budget as well
 }
 
 

@@ -94,15 +94,17 @@ class FloorParams:
     # A first view (no carried model, or one that has learned nothing) has no learned floor, so it
     # leans on geometry and position: the default method then uses these in place of the fields
     # without the prefix (``FloorParams.first_view``); later frames of a session use the plain ones.
-    # Tuned on floor-dev, 2-fold by clip (benchmarks/floor_search.py).
-    first_view_prior_strength: float = 1.0
-    first_view_background_height: float = 0.2
-    first_view_background_weight: float = 0.5
-    first_view_background_above_edge: bool = False  # background also learned above each column's first edge
-    first_view_edge_penalty: float = 2.0
+    # Tuned on floor-dev (benchmarks/floor_search.py, 2-fold by clip): its search ended at 0.569 on all
+    # 109 photos but gained only 0.005-0.02 on held-out clips and hurt the simulator's first views, so
+    # these are milder values between it and the previous defaults: 0.552 on floor-dev (0.498 before).
+    first_view_prior_strength: float = 2.0
+    first_view_background_height: float = 0.3
+    first_view_background_weight: float = 0.6
+    first_view_background_above_edge: bool = True  # background also learned above each column's first edge
+    first_view_edge_penalty: float = 3.0
     first_view_grow_edge_max: float = 0.5
-    first_view_grabcut_iterations: int = 0
-    first_view_grabcut_width_px: int = 96
+    first_view_grabcut_iterations: int = 1
+    first_view_grabcut_width_px: int = 64
 
     def first_view(self) -> FloorParams:
         """These parameters with the ``first_view_*`` values in place of their plain counterparts."""

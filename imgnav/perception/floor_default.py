@@ -11,23 +11,26 @@ what measured better on the simulator and floor-dev (ablation in ``benchmarks/fl
 * histograms smoothed over neighbouring HSV bins (a floor under slightly different light);
 * SLIC superpixels (graph-based ones, [S08] ref. [12], scored 0.01 IoU higher on floor-dev but
   took 1.4x as long, over the time budget);
-* on a first view (no learned background yet), a geometric cue: each column's pixels above its
-  first strong roughly-horizontal edge, scanning up from the bottom (the wall-floor line), get a
-  log-odds penalty (``edge_penalty``; on later frames of a session it cost IoU on the simulator
-  runs, whose floors have grid lines, so it is applied to the first view only);
-* on a first view, edge-bounded growth (:func:`floor_refine.edge_bounded_growth`): floor
-  superpixels are kept only when reachable from the seed across superpixel boundaries that are
-  less than ``grow_edge_max`` on Canny edges (on every frame it cost sim IoU: floor grid lines);
-* the floor kept only where connected to the seed region, closed morphologically, and small
-  holes filled.
+* a first view (no carried model, or one that has learned nothing) has no learned floor, so it
+  leans on geometry and position: it runs with ``FloorParams.first_view()``, the
+  ``first_view_*`` values in place of the plain ones (tuned on floor-dev, every photo of which
+  is a first view, 2-fold by clip: ``benchmarks/floor_search.py``); later frames of a session
+  keep the plain values. Two cues are on for the first view only (on later frames they cost IoU
+  on the simulator runs, whose floors have grid lines):
 
-Optional, off by default because they measured worse: a first-view background model learned
-also above each column's first horizontal edge (``background_above_edge``: +0.02 floor-dev IoU,
-but the simulator's floor grid lines make it learn the floor as background, first-view IoU
-0.87 -> 0.38); a second pass with both models refitted
-to the first (``refit``) [S08]'s texture cue from the seed superpixels (``use_texture``), and a GrabCut boundary
-refinement (``grabcut_iterations``, :mod:`floor_refine`): +0.02-0.03 floor-dev IoU for 3-6 ms a
-frame, over the time budget.
+  - an edge cue: each column's pixels above its first strong roughly-horizontal edge, scanning
+    up from the bottom (the wall-floor line), get a log-odds penalty (``edge_penalty``), and
+    optionally also train the background model (``first_view_background_above_edge``);
+  - edge-bounded growth (:func:`floor_refine.edge_bounded_growth`): floor superpixels are kept
+    only when reachable from the seed across superpixel boundaries that are less than
+    ``grow_edge_max`` on Canny edges;
+
+* the floor kept only where connected to the seed region, closed morphologically, and small
+  holes filled; optionally (``grabcut_iterations``) the boundary refined with GrabCut
+  (:mod:`floor_refine`).
+
+Optional, off by default because they measured worse: a second pass with both models refitted
+to the first (``refit``) and [S08]'s texture cue from the seed superpixels (``use_texture``).
 """
 
 from __future__ import annotations
@@ -81,25 +84,47 @@ def segment_floor_default(image_bgr: NDArray[np.uint8], model: FloorModel, param
     floor = _classify(floor_hist, background_hist, bins, labels, n, p, extra) | seeded
     if p.grow_edge_max > 0.0 and not check.blocked:
         floor = edge_bounded_growth(small, labels, floor, seeded, p)
-    if p.refit:
-        refit_floor = histogram_from_bins(bins[floor[labels]], n_bins(p))
-        refit_background = histogram_from_bins(bins[~floor[labels]], n_bins(p))
-        floor = _classify(refit_floor, refit_background, bins, labels, n, p) | seeded
-    if p.use_texture:
-        floor &= ~non_floor_from_texture(texture_boundaries(small, labels, p), seeded)
+    if p.refit or p.use_texture:
+        floor = _optional_passes(small, bins, labels, floor, seeded, p)
     mask_small = _clean(floor[labels], seed, p)
     if p.grabcut_iterations > 0 and not check.blocked:
         mask_small = _clean(grabcut_refine(small, mask_small, seed, p), seed, p)
     mask = full_mask(mask_small, image_bgr.shape[:2])
     if check.blocked:
         return FloorResult(mask=mask, confidence=check.agreement, blocked=True, model=model)
+    new_model = _adapted_model(model, bins, mask_small, params)
+    return FloorResult(mask=mask, confidence=check.agreement, blocked=False, model=new_model)
+
+
+def _optional_passes(
+    small: NDArray[np.uint8],
+    bins: NDArray[np.intp],
+    labels: NDArray[np.int32],
+    floor: NDArray[np.bool_],
+    seeded: NDArray[np.bool_],
+    params: FloorParams,
+) -> NDArray[np.bool_]:
+    """The off-by-default passes: a refit of both models to the first result, [S08]'s texture cue."""
+    n = floor.shape[0]
+    if params.refit:
+        refit_floor = histogram_from_bins(bins[floor[labels]], n_bins(params))
+        refit_background = histogram_from_bins(bins[~floor[labels]], n_bins(params))
+        floor = _classify(refit_floor, refit_background, bins, labels, n, params) | seeded
+    if params.use_texture:
+        floor = floor & ~non_floor_from_texture(texture_boundaries(small, labels, params), seeded)
+    return floor
+
+
+def _adapted_model(
+    model: FloorModel, bins: NDArray[np.intp], mask_small: NDArray[np.bool_], params: FloorParams
+) -> FloorModel:
+    """The model to carry: this frame's floor / non-floor colours, blended into a learned model."""
     new_floor = histogram_from_bins(bins[mask_small], n_bins(params))
     new_background = histogram_from_bins(bins[~mask_small], n_bins(params))
-    if not first:
+    if model.frames > 0:
         new_floor = blend_histograms(model.floor_hist, new_floor, params.adapt_rate)
         new_background = blend_histograms(model.background_hist, new_background, params.adapt_rate)
-    new_model = FloorModel(floor_hist=new_floor, background_hist=new_background, frames=model.frames + 1)
-    return FloorResult(mask=mask, confidence=check.agreement, blocked=False, model=new_model)
+    return FloorModel(floor_hist=new_floor, background_hist=new_background, frames=model.frames + 1)
 
 
 def _first_background(
