@@ -37,7 +37,7 @@ def _scaled(frame: Frame, factor: int) -> tuple[np.ndarray, CameraCalibration]:
                                     calib.distortion_model)  # fmt: skip
 
 
-def _median_ms(frames: list[Frame], factor: int, method: FloorMethod) -> float:
+def _median_ms(frames: list[Frame], factor: int, method: FloorMethod, first_views: bool = False) -> float:
     params = Params()
     model: FloorModel | None = None
     times = []
@@ -49,7 +49,7 @@ def _median_ms(frames: list[Frame], factor: int, method: FloorMethod) -> float:
         polar = polar_from_mask(result.mask, calib, frame.head, 0.40, params.horizon)
         detect_frontiers(polar, params.frontier)
         times.append(time.perf_counter() - t0)
-        model = result.model
+        model = None if first_views else result.model
     return 1000.0 * float(np.median(times[3:]))  # the first frames warm caches
 
 
@@ -63,4 +63,8 @@ def rows() -> list[Row]:
         target_small, target_big = ("<= 10", "<= 33") if method is FloorMethod.DEFAULT else ("", "")
         out.append((f"perceive 320x240 {method}", f"median ms/frame {target_small}".rstrip(), small, 1.0))
         out.append((f"perceive 640x480 {method}", f"median ms/frame {target_big}".rstrip(), big, big / small))
+    first_small = _median_ms(frames, 1, FloorMethod.DEFAULT, first_views=True)
+    first_big = _median_ms(frames, 2, FloorMethod.DEFAULT, first_views=True)
+    out.append(("first view 320x240 default", "no carried model, median ms/frame", first_small, 1.0))
+    out.append(("first view 640x480 default", "no carried model, median ms/frame", first_big, first_big / first_small))
     return out
