@@ -96,7 +96,7 @@ class FloorParams:
     # without the prefix (``FloorParams.first_view``); later frames of a session use the plain ones.
     # Tuned on floor-dev (benchmarks/floor_search.py, 2-fold by clip): its search ended at 0.569 on all
     # 109 photos but gained only 0.005-0.02 on held-out clips and hurt the simulator's first views, so
-    # these are milder values between it and the previous defaults: 0.559 on floor-dev (0.498 before).
+    # these are milder values between it and the previous defaults: 0.560 on floor-dev (0.498 before).
     first_view_prior_strength: float = 2.0
     first_view_background_height: float = 0.3
     first_view_background_weight: float = 0.6

@@ -47,6 +47,9 @@ def grabcut_refine(
     if not foreground.any() or foreground.all():
         return mask
     bgd, fgd = np.zeros((1, 65), np.float64), np.zeros((1, 65), np.float64)
+    # GrabCut's GMM initialisation draws from OpenCV's global RNG: seed it so that a frame's mask does
+    # not depend on what ran before it in the process (tests, batch order)
+    cv2.setRNGSeed(0)
     cv2.grabCut(image, init, (0, 0, 1, 1), bgd, fgd, params.grabcut_iterations, cv2.GC_INIT_WITH_MASK)
     out = ((init == cv2.GC_FGD) | (init == cv2.GC_PR_FGD)).astype(np.uint8) * 255
     up = cv2.resize(out, (w, h), interpolation=cv2.INTER_LINEAR) if scale < 1.0 else out

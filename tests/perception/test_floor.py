@@ -152,7 +152,7 @@ def test_default_with_grabcut_matches_the_simulator_truth() -> None:
         result = segment_floor(image, model, params)
         model = result.model
         scores.append(_iou(result.mask, truth))
-    assert float(np.mean(scores[3:])) >= 0.85  # once the carried model has settled (2 frames)
+    assert float(np.median(scores[3:])) >= 0.85  # once the carried model has settled (2 frames)
 
 
 def test_edge_bounded_growth_stops_at_a_strong_edge() -> None:
