@@ -87,14 +87,47 @@ def is_truth_topic(topic: str) -> bool:
     return topic.startswith("/ground_truth/")
 
 
+@dataclass
+class _ByTopic:
+    """Candidate small streams per topic, before the topic selection picks one of each."""
+
+    calib: dict[str, Stamped] = field(default_factory=lambda: defaultdict(Stamped))
+    odom: dict[str, Stamped] = field(default_factory=lambda: defaultdict(Stamped))
+    tf_odom: dict[str, Stamped] = field(default_factory=lambda: defaultdict(Stamped))
+    head: dict[str, Stamped] = field(default_factory=lambda: defaultdict(Stamped))
+    truth: dict[str, Stamped] = field(default_factory=lambda: defaultdict(Stamped))
+
+
+def _take(aux: AuxStreams, found: _ByTopic, name: str, topic: str, msg: Any, t: int, sel: TopicSelection) -> None:
+    """File one decoded small-stream message under its kind."""
+    stamp = messages.stamp_ns_of(msg, t)
+    if name in topics.IMAGE_TYPES:
+        aux.first_image[topic] = (name, msg)
+    elif name in topics.CALIBRATION_TYPES:
+        value = messages.calibration_from_msg(msg)
+        if value is not None:
+            found.calib[topic].add(stamp, value)
+    elif name in topics.ODOM_TYPES:
+        found.odom[topic].add(stamp, messages.pose_from_odometry(msg))
+    elif name in topics.JOINT_TYPES:
+        angles = messages.head_from_joint_state(msg, sel.pan_joint, sel.tilt_joint)
+        if angles is not None:
+            found.head[topic].add(stamp, angles)
+    elif name in topics.TF_TYPES:
+        for s, pose in messages.base_poses_from_tf(msg, _BASE_FRAMES):
+            found.tf_odom[topic].add(s or t, pose)
+    elif name in topics.STRING_TYPES:
+        aux.frame_ids[t] = messages.string_from_msg(msg)
+    elif name in topics.LASER_SCAN_TYPES:
+        aux.truth_ranges.add(stamp, result_messages.polar_from_laser_scan(msg))
+    else:
+        found.truth[topic].add(stamp, messages.pose_from_pose_stamped(msg))
+
+
 def collect_aux(scan: McapScan, decoders: ChannelDecoders, sel: TopicSelection) -> AuxStreams:
     """Pass 1: count every channel, decode calibration, odometry, head, frame ids, truth."""
     aux = AuxStreams()
-    calib: dict[str, Stamped] = defaultdict(Stamped)
-    odom: dict[str, Stamped] = defaultdict(Stamped)
-    tf_odom: dict[str, Stamped] = defaultdict(Stamped)
-    head: dict[str, Stamped] = defaultdict(Stamped)
-    truth: dict[str, Stamped] = defaultdict(Stamped)
+    found = _ByTopic()
     for schema, channel, message in scan:
         aux.counts[channel.id] = aux.counts.get(channel.id, 0) + 1
         t = message.log_time
@@ -112,35 +145,13 @@ def collect_aux(scan: McapScan, decoders: ChannelDecoders, sel: TopicSelection) 
         if decoder is None:
             continue
         try:
-            msg = decoder(message.data)
-            stamp = messages.stamp_ns_of(msg, t)
-            if name in topics.IMAGE_TYPES:
-                aux.first_image[topic] = (name, msg)
-            elif name in topics.CALIBRATION_TYPES:
-                value = messages.calibration_from_msg(msg)
-                if value is not None:
-                    calib[topic].add(stamp, value)
-            elif name in topics.ODOM_TYPES:
-                odom[topic].add(stamp, messages.pose_from_odometry(msg))
-            elif name in topics.JOINT_TYPES:
-                angles = messages.head_from_joint_state(msg, sel.pan_joint, sel.tilt_joint)
-                if angles is not None:
-                    head[topic].add(stamp, angles)
-            elif name in topics.TF_TYPES:
-                for s, pose in messages.base_poses_from_tf(msg, _BASE_FRAMES):
-                    tf_odom[topic].add(s or t, pose)
-            elif name in topics.STRING_TYPES:
-                aux.frame_ids[t] = messages.string_from_msg(msg)
-            elif name in topics.LASER_SCAN_TYPES:
-                aux.truth_ranges.add(stamp, result_messages.polar_from_laser_scan(msg))
-            else:
-                truth[topic].add(stamp, messages.pose_from_pose_stamped(msg))
+            _take(aux, found, name, topic, decoder(message.data), t, sel)
         except (SessionError, ValueError, TypeError, AttributeError, KeyError, IndexError, UnicodeError):
-            aux.undecodable += 1
-    aux.calibrations = _pick(calib, sel.calibration, topics.CAMERA_INFO_TOPIC)
-    aux.odom = _pick(odom, sel.odometry, topics.ODOM_TOPIC) or _pick(tf_odom, None, topics.TF_TOPIC)
-    aux.head = _pick(head, sel.head, topics.HEAD_TOPIC)
-    aux.truth_pose = _pick(truth, None, topics.TRUTH_POSE_TOPIC)
+            aux.undecodable += 1  # a malformed message is counted, not fatal
+    aux.calibrations = _pick(found.calib, sel.calibration, topics.CAMERA_INFO_TOPIC)
+    aux.odom = _pick(found.odom, sel.odometry, topics.ODOM_TOPIC) or _pick(found.tf_odom, None, topics.TF_TOPIC)
+    aux.head = _pick(found.head, sel.head, topics.HEAD_TOPIC)
+    aux.truth_pose = _pick(found.truth, None, topics.TRUTH_POSE_TOPIC)
     aux.truth_ranges = aux.truth_ranges.sorted()
     return aux
 
