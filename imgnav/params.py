@@ -74,6 +74,7 @@ class FloorParams:
     texture_var_ratio: float = 6.0  # [S08] II-A: intensity-variance ratio that is a "large difference"
     blocked_agreement: float = 0.35  # seed pixels the carried model calls floor below this: blocked ahead
     new_floor_agreement: float = 0.05  # ...unless the whole image agrees less than this: a new floor, re-learn
+    new_floor_frames: int = 1  # ...that many frames running (2 fixes the arena pen boards, delays floor changes)
     background_height: float = 0.2  # default method: background colours learned from this top band
     background_weight: float = 0.5  # default method: prior mass of the uniform part of the background model
     prior_strength: float = 1.0  # default method: log-odds of the vertical position prior (bottom +, top -)

@@ -35,6 +35,8 @@ to the first (``refit``) and [S08]'s texture cue from the seed superpixels (``us
 
 from __future__ import annotations
 
+import dataclasses
+
 import cv2
 import numpy as np
 from numpy.typing import NDArray
@@ -91,7 +93,8 @@ def segment_floor_default(image_bgr: NDArray[np.uint8], model: FloorModel, param
         mask_small = _clean(grabcut_refine(small, mask_small, seed, p), seed, p)
     mask = full_mask(mask_small, image_bgr.shape[:2])
     if check.blocked:
-        return FloorResult(mask=mask, confidence=check.agreement, blocked=True, model=model)
+        kept = dataclasses.replace(model, unseen_streak=check.unseen_streak)
+        return FloorResult(mask=mask, confidence=check.agreement, blocked=True, model=kept)
     new_model = _adapted_model(model, bins, mask_small, params)
     return FloorResult(mask=mask, confidence=check.agreement, blocked=False, model=new_model)
 

@@ -21,11 +21,14 @@ class FloorModel:
             uniform for [S08]'s method, which has no background model).
         frames: number of frames the model has learned from; 0 = nothing learned yet (the next
             frame initialises it from the seed trapezoid, like ``model=None``).
+        unseen_streak: frames running with no floor of the model's colour in view (bookkeeping
+            for the new-floor test; not part of equality).
     """
 
     floor_hist: NDArray[np.float64]
     background_hist: NDArray[np.float64]
     frames: int
+    unseen_streak: int = 0
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, FloorModel):

@@ -12,6 +12,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -59,7 +61,8 @@ def segment_floor_s08(image_bgr: NDArray[np.uint8], model: FloorModel, params: F
     floor = definite | (~non_floor & _eq1_floor(refit, bins, labels, n, params))
     mask = full_mask(floor[labels], image_bgr.shape[:2])
     if check.blocked:
-        return FloorResult(mask=mask, confidence=check.agreement, blocked=True, model=model)
+        kept = dataclasses.replace(model, unseen_streak=check.unseen_streak)
+        return FloorResult(mask=mask, confidence=check.agreement, blocked=True, model=kept)
     learned = histogram_from_bins(bins[floor[labels]], n_bins(params))
     adapted = learned if first else blend_histograms(model.floor_hist, learned, params.adapt_rate)
     new_model = FloorModel(floor_hist=adapted, background_hist=model.background_hist, frames=model.frames + 1)

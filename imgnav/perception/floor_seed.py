@@ -68,13 +68,15 @@ class SeedCheck:
         blocked: the seed is not floor: it disagrees with the carried model or is split by an edge.
         agreement: 0..1, the fraction of seed pixels the model calls floor (1 - the split
             measure on a first frame).
-        new_floor: the seed disagrees with the model but so does the whole image: the robot
-            is on a different floor, and the model is re-initialised from the seed.
+        new_floor: the seed disagrees with the model but so does the whole image, frame after
+            frame: the robot is on a different floor, and the model is re-initialised from the seed.
+        unseen_streak: frames running in which no floor of the known colour was in view.
     """
 
     blocked: bool
     agreement: float
     new_floor: bool
+    unseen_streak: int = 0
 
 
 def seed_check(
@@ -88,9 +90,10 @@ def seed_check(
 
     With a learned model, the agreement is the fraction of seed pixels whose histogram bin holds
     more than the model's entropy threshold T; below ``blocked_agreement`` the seed is blocked,
-    unless under ``new_floor_agreement`` of the whole image agrees either: no floor of the
-    known colour is in view at all, so the floor itself has changed (a new room) rather than an
-    obstacle standing on it, and the caller re-initialises the model from the seed.
+    unless under ``new_floor_agreement`` of the whole image agrees either, in ``new_floor_frames``
+    frames running: no floor of the known colour has been in view for a while, so the floor itself
+    has changed (a new room) rather than an obstacle filling one stop's views, and the caller
+    re-initialises the model from the seed.
     On a first frame (nothing learned) the seed is blocked when its upper and lower halves, or its
     left and right halves, differ in mean colour by more than ``texture_rgb_threshold``: the
     seed is then split by a strong boundary ([S08]'s texture cue).
@@ -111,8 +114,10 @@ def seed_check(
         agreement = float(votes[seed].mean())
         if agreement >= params.blocked_agreement:
             return SeedCheck(blocked=False, agreement=agreement, new_floor=False)
-        new_floor = float(votes.mean()) < params.new_floor_agreement
-        return SeedCheck(blocked=not new_floor, agreement=agreement, new_floor=new_floor)
+        unseen = float(votes.mean()) < params.new_floor_agreement
+        streak = model.unseen_streak + 1 if unseen else 0
+        new_floor = streak >= params.new_floor_frames
+        return SeedCheck(blocked=not new_floor, agreement=agreement, new_floor=new_floor, unseen_streak=streak)
     ys, xs = np.nonzero(seed)
     colours = image_bgr[ys, xs].astype(np.float64)
     split = 0.0

@@ -195,3 +195,16 @@ def test_first_view_on_a_simulator_frame_uses_the_first_view_params() -> None:
     later = segment_floor(second, first.model)
     assert np.array_equal(segment_floor(second, first.model, changed).mask, later.mask)
     assert _iou(later.mask, second_truth) >= 0.8
+
+
+@pytest.mark.parametrize("method", list(FloorMethod))
+def test_a_new_floor_is_learned_only_after_new_floor_frames_running(method: FloorMethod) -> None:
+    rng = np.random.default_rng(4)
+    params = FloorParams(new_floor_frames=2)
+    carried = segment_floor(_room(rng), None, params, method).model
+    other = _room(rng, floor_bgr=(200, 60, 40))  # a floor of another colour, wall as before
+    other[:] = other[::-1]  # nothing of the old floor's colour anywhere near the bottom
+    first = segment_floor(other, carried, params, method)
+    assert first.blocked and first.model == carried and first.model.unseen_streak == 1
+    second = segment_floor(other, first.model, params, method)
+    assert not second.blocked and second.model != carried and second.model.unseen_streak == 0
