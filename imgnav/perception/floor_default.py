@@ -35,8 +35,6 @@ to the first (``refit``) and [S08]'s texture cue from the seed superpixels (``us
 
 from __future__ import annotations
 
-import dataclasses
-
 import cv2
 import numpy as np
 from numpy.typing import NDArray
@@ -44,16 +42,14 @@ from numpy.typing import NDArray
 from imgnav.params import FloorParams
 from imgnav.perception.floor_model import FloorModel, FloorResult
 from imgnav.perception.floor_refine import edge_bounded_growth, edge_log_odds, grabcut_refine
-from imgnav.perception.floor_seed import full_mask, seed_check, seed_mask, work_image
+from imgnav.perception.floor_seed import blocked_result, full_mask, prepare_frame
 from imgnav.perception.histogram import (
     blend_histograms,
     entropy_threshold,
     histogram_from_bins,
-    hsv_bins_from_image,
     n_bins,
     smooth_histogram,
 )
-from imgnav.perception.superpixels import superpixels_from_image
 from imgnav.perception.texture import non_floor_from_texture, texture_boundaries
 
 
@@ -69,13 +65,10 @@ def segment_floor_default(image_bgr: NDArray[np.uint8], model: FloorModel, param
         The (H, W) floor mask, confidence, blocked flag and the adapted model (the carried
         model unchanged when blocked).
     """
-    small = work_image(image_bgr, params)
-    labels, n = superpixels_from_image(small, params, params.default_superpixels)
-    bins = hsv_bins_from_image(small, params)
-    seed = seed_mask(labels.shape, params)
-    check = seed_check(small, bins, seed, model, params)
-    if check.new_floor:
-        model = FloorModel.empty(params)
+    carried = model
+    frame = prepare_frame(image_bgr, model, params, params.default_superpixels)
+    small, labels, n, bins, seed, check, model = (frame.small, frame.labels, frame.count, frame.bins, frame.seed,
+                                                  frame.check, frame.model)  # fmt: skip
     first = model.frames == 0
     p = params.first_view() if first else params
     floor_hist = histogram_from_bins(bins[seed], n_bins(p)) if first else model.floor_hist
@@ -93,8 +86,7 @@ def segment_floor_default(image_bgr: NDArray[np.uint8], model: FloorModel, param
         mask_small = _clean(grabcut_refine(small, mask_small, seed, p), seed, p)
     mask = full_mask(mask_small, image_bgr.shape[:2])
     if check.blocked:
-        kept = dataclasses.replace(model, unseen_streak=check.unseen_streak)
-        return FloorResult(mask=mask, confidence=check.agreement, blocked=True, model=kept)
+        return blocked_result(mask, frame, carried)
     new_model = _adapted_model(model, bins, mask_small, params)
     return FloorResult(mask=mask, confidence=check.agreement, blocked=False, model=new_model)
 

@@ -12,23 +12,19 @@
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 from numpy.typing import NDArray
 
 from imgnav.params import FloorParams
 from imgnav.perception.floor_model import FloorModel, FloorResult
-from imgnav.perception.floor_seed import full_mask, seed_check, seed_mask, work_image
+from imgnav.perception.floor_seed import blocked_result, full_mask, prepare_frame
 from imgnav.perception.histogram import (
     blend_histograms,
     entropy_threshold,
     histogram_from_bins,
-    hsv_bins_from_image,
     membership_scores,
     n_bins,
 )
-from imgnav.perception.superpixels import superpixels_from_image
 from imgnav.perception.texture import non_floor_from_texture, texture_boundaries
 
 
@@ -44,13 +40,10 @@ def segment_floor_s08(image_bgr: NDArray[np.uint8], model: FloorModel, params: F
         The (H, W) floor mask, confidence, blocked flag and the adapted model (the carried
         model unchanged when blocked).
     """
-    small = work_image(image_bgr, params)
-    labels, n = superpixels_from_image(small, params, params.s08_superpixels)
-    bins = hsv_bins_from_image(small, params)
-    seed = seed_mask(labels.shape, params)
-    check = seed_check(small, bins, seed, model, params)
-    if check.new_floor:
-        model = FloorModel.empty(params)
+    carried = model
+    frame = prepare_frame(image_bgr, model, params, params.s08_superpixels)
+    small, labels, n, bins, seed, check, model = (frame.small, frame.labels, frame.count, frame.bins, frame.seed,
+                                                  frame.check, frame.model)  # fmt: skip
     first = model.frames == 0
     hist = histogram_from_bins(bins[seed], n_bins(params)) if first else model.floor_hist
     definite = _eq1_floor(hist, bins, labels, n, params)
@@ -61,8 +54,7 @@ def segment_floor_s08(image_bgr: NDArray[np.uint8], model: FloorModel, params: F
     floor = definite | (~non_floor & _eq1_floor(refit, bins, labels, n, params))
     mask = full_mask(floor[labels], image_bgr.shape[:2])
     if check.blocked:
-        kept = dataclasses.replace(model, unseen_streak=check.unseen_streak)
-        return FloorResult(mask=mask, confidence=check.agreement, blocked=True, model=kept)
+        return blocked_result(mask, frame, carried)
     learned = histogram_from_bins(bins[floor[labels]], n_bins(params))
     adapted = learned if first else blend_histograms(model.floor_hist, learned, params.adapt_rate)
     new_model = FloorModel(floor_hist=adapted, background_hist=model.background_hist, frames=model.frames + 1)

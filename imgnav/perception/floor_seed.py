@@ -8,15 +8,17 @@ seed) the obstacle must not be learned as floor: :func:`seed_check` detects it.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import cv2
 import numpy as np
 from numpy.typing import NDArray
 
-from imgnav.params import FloorParams
-from imgnav.perception.floor_model import FloorModel
-from imgnav.perception.histogram import entropy_threshold
+from imgnav.params import FloorParams, SuperpixelAlgorithm
+from imgnav.perception.floor_model import FloorModel, FloorResult
+from imgnav.perception.histogram import entropy_threshold, hsv_bins_from_image
+from imgnav.perception.superpixels import superpixels_from_image
 
 
 def seed_mask(shape_hw: tuple[int, int], params: FloorParams) -> NDArray[np.bool_]:
@@ -128,3 +130,34 @@ def seed_check(
             split = max(split, distance / params.texture_rgb_threshold)
     agreement = float(np.clip(1.0 - 0.5 * split, 0.0, 1.0))
     return SeedCheck(blocked=split > 1.0, agreement=agreement, new_floor=False)
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class PreparedFrame:
+    """What both methods compute first: the working image, its superpixels and HSV bins, the seed
+    and its check, and the model to start from (emptied when the floor has changed)."""
+
+    small: NDArray[np.uint8]
+    labels: NDArray[np.int32]
+    count: int
+    bins: NDArray[np.intp]
+    seed: NDArray[np.bool_]
+    check: SeedCheck
+    model: FloorModel
+
+
+def prepare_frame(image_bgr: NDArray[np.uint8], model: FloorModel, params: FloorParams,
+                  algorithm: SuperpixelAlgorithm) -> PreparedFrame:  # fmt: skip
+    """Scale the image to the working width, over-segment it, bin its colours and test the seed."""
+    small = work_image(image_bgr, params)
+    labels, n = superpixels_from_image(small, params, algorithm)
+    bins = hsv_bins_from_image(small, params)
+    seed = seed_mask(labels.shape, params)
+    check = seed_check(small, bins, seed, model, params)
+    return PreparedFrame(small, labels, n, bins, seed, check, FloorModel.empty(params) if check.new_floor else model)
+
+
+def blocked_result(mask: NDArray[np.bool_], frame: PreparedFrame, carried: FloorModel) -> FloorResult:
+    """A blocked frame: its mask, low confidence, and the carried model with only its streak moved."""
+    kept = dataclasses.replace(carried, unseen_streak=frame.check.unseen_streak)
+    return FloorResult(mask=mask, confidence=frame.check.agreement, blocked=True, model=kept)
