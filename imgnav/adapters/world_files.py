@@ -29,37 +29,31 @@ def load_world(name_or_path: str | Path) -> World:
     text_path = str(name_or_path)
     builtin = _BUILTIN / f"{text_path}.toml"
     if "/" not in text_path and not text_path.endswith(".toml") and builtin.is_file():
-        return _parse(builtin.read_text(encoding="utf-8"), f"{text_path} (built-in)")
-    path = Path(name_or_path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as err:
-        reason = getattr(err, "strerror", None) or "not a UTF-8 text file"
-        msg = f"{path}: {reason}; pass a built-in world ({', '.join(builtin_worlds())}) or a world .toml file"
-        raise ConfigError(msg) from err
-    return _parse(text, str(path))
-
-
-def _parse(text: str, source: str) -> World:
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
-        msg = f"{source}: TOML syntax error: {err}; fix the file"
-        raise ConfigError(msg) from err
-    return world_from_dict(data, source)
+        source = f"{text_path} (built-in)"
+        return world_from_dict(_parse_toml(builtin.read_text(encoding="utf-8"), source), source)
+    hint = f"pass a built-in world ({', '.join(builtin_worlds())}) or a world .toml file"
+    return world_from_dict(_read_toml(Path(name_or_path), hint), str(name_or_path))
 
 
 def load_params(path: Path) -> Params:
     """Stage parameters from a TOML file (``[floor]``, ``[horizon]``, ``[frontier]``, ...)."""
+    return params_from_dict(_read_toml(Path(path), "pass --params with a TOML file of [stage] tables"), str(path))
+
+
+def _read_toml(path: Path, hint: str) -> dict[str, object]:
+    """A TOML file's table; a missing, unreadable or malformed file is one ConfigError line."""
     try:
-        text = Path(path).read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as err:
         reason = getattr(err, "strerror", None) or "not a UTF-8 text file"
-        msg = f"{path}: {reason}; pass --params with a TOML file of [stage] tables"
+        msg = f"{path}: {reason}; {hint}"
         raise ConfigError(msg) from err
+    return _parse_toml(text, str(path))
+
+
+def _parse_toml(text: str, source: str) -> dict[str, object]:
     try:
-        data = tomllib.loads(text)
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
-        msg = f"{path}: TOML syntax error: {err}; fix the file"
+        msg = f"{source}: TOML syntax error: {err}; fix the file"
         raise ConfigError(msg) from err
-    return params_from_dict(data, str(path))
