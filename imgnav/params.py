@@ -91,13 +91,15 @@ class FloorParams:
     edge_canny_low: float = 50.0  # its Canny thresholds (working-resolution grey levels)
     edge_canny_high: float = 150.0
     edge_skip: float = 0.05  # the scan starts this fraction of the height above the bottom row
+    edge_min_width_px: int = 4  # edge fragments narrower than this (working-res columns) are floor texture, ignored
     grow_edge_max: float = 0.0  # default: grow floor superpixels across boundaries less edged than this (0 = off)
     # A first view (no carried model, or one that has learned nothing) has no learned floor, so it
     # leans on geometry and position: the default method then uses these in place of the fields
     # without the prefix (``FloorParams.first_view``); later frames of a session use the plain ones.
     # Tuned on floor-dev (benchmarks/floor_search.py, 2-fold by clip): its search ended at 0.569 on all
     # 109 photos but gained only 0.005-0.02 on held-out clips and hurt the simulator's first views, so
-    # these are milder values between it and the previous defaults: 0.560 on floor-dev (0.498 before).
+    # these are milder values between it and the previous defaults: 0.560 on floor-dev (0.498 before);
+    # 0.564 with edge_min_width_px = 4 (picked by both folds, gained on the held-out one).
     first_view_prior_strength: float = 2.0
     first_view_background_height: float = 0.3
     first_view_background_weight: float = 0.6
@@ -140,6 +142,47 @@ class FrontierParams:
     split_width_rad: float = math.radians(60.0)  # [S08] II-B: wider than 60 deg splits in two
 
 
+# --- features and the topological graph ([S08] Sect. II-C/D, [M07] III-B); owned by imgnav/graph/ ---
+@dataclass(frozen=True, slots=True)
+class FeatureParams:
+    """SIFT per stored view ([S08] II-C, [M07] II) and how two views are matched."""
+
+    max_features: int = 500  # SIFT nfeatures: the strongest keypoints kept per image (0 = all)
+    contrast_threshold: float = 0.04  # SIFT contrastThreshold (Lowe's value; lower finds more in low texture)
+    root_sift: bool = False  # RootSIFT (Arandjelovic & Zisserman 2012): L1-normalise, square root, at match time
+    ratio: float = 0.8  # Lowe's ratio test, [M07] II: best / second-best distance
+
+
+@dataclass(frozen=True, slots=True)
+class RelposeParams:
+    """Relative pose of two views from the five-point essential matrix ([S08] II-C)."""
+
+    ransac_threshold_px: float = 1.0  # USAC_MAGSAC inlier threshold, pixels
+    ransac_confidence: float = 0.999  # USAC_MAGSAC confidence
+    min_inliers: int = 15  # a view pair with fewer essential-matrix inliers gives no pose
+    min_baseline_m: float = 0.05  # closer than this (odometry) the translation direction is undefined
+    max_prior_yaw_rad: float = math.radians(15.0)  # a view pair's yaw this far from odometry's is wrong
+
+
+@dataclass(frozen=True, slots=True)
+class GraphParams:
+    """How nodes and edges are made: [S08] II-C sequence graph, [M07] III-B incremental view graph."""
+
+    panorama_max_tilt_rad: float = math.radians(1.0)  # [S08] II-C: node views are zero-tilt
+    loop_radius_m: float = 1.0  # a loop-closure candidate lies this near by odometry ([S08]: moved directly)
+    loop_skip_nodes: int = 3  # the last nodes of the route are already linked; no loop edge to them
+    loop_min_inliers: int = 60  # [S08] II-C "strongly match": verified inliers of the best view pair
+    turn_s_per_rad: float = 1.0 / math.radians(60.0)  # [S08] II-D alpha: seconds per radian (60 deg/s turns)
+    drive_s_per_m: float = 1.0 / 0.3  # [S08] II-D beta: seconds per metre (0.3 m/s, the simulator's speed)
+    min_keypoints: int = 50  # [M07] IV: a view with fewer keypoints is not added
+    match_min: int = 10  # [M07] IV: a view is recognised at >= 10 corresponding keypoints
+    verify_matches: bool = True  # count only fundamental-matrix inliers ([M07] counts raw ratio-test matches)
+    weight_initial: float = 100.0  # [M07] IV: initial edge weight
+    weight_step: float = 10.0  # [M07] IV: -10 when an edge is used, +10 when it is not
+    weight_remove: float = 150.0  # [M07] IV: an edge whose weight goes above this is removed
+    station_marker_id: int = -1  # [M07] III-C: the station's ArUco (DICT_4X4_50) id; -1 = any marker
+
+
 @dataclass(frozen=True, slots=True)
 class Params:
     """All stage parameters."""
@@ -149,3 +192,6 @@ class Params:
     floor: FloorParams = field(default_factory=FloorParams)
     horizon: HorizonParams = field(default_factory=HorizonParams)
     frontier: FrontierParams = field(default_factory=FrontierParams)
+    features: FeatureParams = field(default_factory=FeatureParams)
+    relpose: RelposeParams = field(default_factory=RelposeParams)
+    graph: GraphParams = field(default_factory=GraphParams)

@@ -15,13 +15,12 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-import cv2
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from imgnav.errors import ConfigError, ShapeError
 from imgnav.params import HorizonParams
-from imgnav.session.calibration import CameraCalibration, DistortionModel
+from imgnav.session.calibration import CameraCalibration, normalised_from_pixels
 from imgnav.session.model import HeadAngles
 from imgnav.session.polar import PolarRange
 
@@ -84,22 +83,6 @@ def bearing_from_column(x_px: ArrayLike, cx_px: float, fx_px: ArrayLike, alpha_r
     x = np.asarray(x_px, dtype=np.float64)
     theta: FloatArray = alpha_rad - np.arctan2(x - cx_px, np.asarray(fx_px, dtype=np.float64))
     return theta
-
-
-def normalised_from_pixels(xy_px: NDArray[np.floating], calib: CameraCalibration) -> FloatArray:
-    """(N, 2) undistorted normalised coordinates ((x - c_x)/f_x, (y - c_y)/f_y) of (N, 2) pixels.
-
-    Distorted pixels are undistorted first (``cv2.fisheye`` for the equidistant model).
-    """
-    pix = np.ascontiguousarray(xy_px, dtype=np.float64)
-    if not calib.has_distortion:
-        xy: FloatArray = (pix - [calib.cx, calib.cy]) / [calib.fx, calib.fy]
-        return xy
-    if calib.distortion_model == DistortionModel.EQUIDISTANT:
-        und = cv2.fisheye.undistortPoints(pix.reshape(-1, 1, 2), calib.K, calib.D[:4])
-    else:
-        und = cv2.undistortPoints(pix.reshape(-1, 1, 2), calib.K, calib.D)
-    return np.asarray(und, dtype=np.float64).reshape(-1, 2)
 
 
 def floor_points_from_pixels(

@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass
 from enum import StrEnum
 
+import cv2
 import numpy as np
 from numpy.typing import NDArray
 
@@ -97,6 +98,23 @@ class CameraCalibration:
         f = (width_px / 2.0) / math.tan(hfov_rad / 2.0)
         K = np.array([[f, 0.0, (width_px - 1) / 2.0], [0.0, f, (height_px - 1) / 2.0], [0.0, 0.0, 1.0]])
         return CameraCalibration(width_px, height_px, K, np.zeros(0), DistortionModel.NONE)
+
+
+def normalised_from_pixels(xy_px: NDArray[np.floating], calib: CameraCalibration) -> NDArray[np.float64]:
+    """(N, 2) undistorted normalised coordinates ((x - c_x)/f_x, (y - c_y)/f_y) of (N, 2) pixels.
+
+    Distorted pixels are undistorted first (``cv2.fisheye`` for the equidistant model). The one
+    place pixels become rays: horizons ([S08] II-B) and relative poses ([S08] II-C) both use it.
+    """
+    pix = np.ascontiguousarray(xy_px, dtype=np.float64).reshape(-1, 2)
+    if not calib.has_distortion:
+        xy: NDArray[np.float64] = (pix - [calib.cx, calib.cy]) / [calib.fx, calib.fy]
+        return xy
+    if calib.distortion_model == DistortionModel.EQUIDISTANT:
+        und = cv2.fisheye.undistortPoints(pix.reshape(-1, 1, 2), calib.K, calib.D[:4])
+    else:
+        und = cv2.undistortPoints(pix.reshape(-1, 1, 2), calib.K, calib.D)
+    return np.asarray(und, dtype=np.float64).reshape(-1, 2)
 
 
 @dataclass(frozen=True, slots=True)

@@ -1,0 +1,176 @@
+"""``imgnav graph``: build the topological map from sessions, inspect it, export it."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import time
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from imgnav import __version__
+from imgnav.adapters.image_files import write_image
+from imgnav.adapters.map_store import load_map, save_map
+from imgnav.adapters.mcap import open_session
+from imgnav.errors import CalibrationError, MappingError
+from imgnav.graph.build import BUILDERS, BuildEvent, Stop, StopAssembler
+from imgnav.graph.draw import draw_growth, draw_map, draw_node, graph_stats, growth_curve
+from imgnav.graph.model import MapGraph, NodeFlag
+from imgnav.params import Params
+from imgnav.session import CameraCalibration, Frame
+
+OnFrame = Callable[[str], None]
+
+
+@dataclass(frozen=True, slots=True)
+class BuildOptions:
+    """How ``graph build`` runs."""
+
+    builder: str = "sequence"
+    params: Params = field(default_factory=Params)
+    calibration: CameraCalibration | None = None  # for sessions without CameraInfo
+
+
+@dataclass(frozen=True, slots=True)
+class BuildReport:
+    """What ``graph build`` made."""
+
+    output: Path
+    builder: str
+    sessions: tuple[str, ...]
+    frames: int  # frames read
+    stops: int  # panoramas seen
+    nodes: int
+    edges: int
+    stations: int
+    seconds: float
+    events: tuple[BuildEvent, ...] = ()
+
+    @property
+    def frames_per_s(self) -> float:
+        return self.frames / self.seconds if self.seconds > 0 else 0.0
+
+
+def _stops(runs: list[Path], counter: list[int], on_frame: OnFrame | None, params: Params) -> Iterator[Stop]:
+    assembler = StopAssembler(params.graph)
+    for source, run in enumerate(runs):
+        for frame in open_session(run).frames():
+            counter[0] += 1
+            if on_frame is not None:
+                on_frame(frame.frame_id)
+            done = assembler.push(frame, source)
+            if done is not None:
+                yield done
+    last = assembler.flush()
+    if last is not None:
+        yield last
+
+
+def build_graph(runs: list[Path], options: BuildOptions | None = None, on_frame: OnFrame | None = None
+                ) -> tuple[MapGraph, BuildReport]:  # fmt: skip
+    """Build a map from sessions, frame by frame (the same on-line builders ``drive`` uses).
+
+    Raises:
+        MappingError: unknown builder, or no panorama (zero-tilt) frames in the sessions.
+        CalibrationError: a session has no camera calibration and none was given.
+        SessionError, DamagedSessionError: a session cannot be read.
+    """
+    opts = options or BuildOptions()
+    if opts.builder not in BUILDERS:
+        msg = f"unknown builder {opts.builder!r}; choose one of {', '.join(BUILDERS)}"
+        raise MappingError(msg)
+    params = opts.params
+    graph = MapGraph(builder=opts.builder, sources=[str(r) for r in runs], params_json=params_json(params))
+    builder = BUILDERS[opts.builder](graph, params, opts.calibration)
+    counter = [0]
+    stops = 0
+    events = []
+    start = time.perf_counter()
+    for stop in _stops(runs, counter, on_frame, params):
+        stops += 1
+        _require_calibration(stop.frames[0], builder.calibration, runs[stop.source])
+        events += builder.add(stop)
+    seconds = time.perf_counter() - start
+    if not graph.nodes:
+        msg = (f"no panorama views in {', '.join(r.name for r in runs)}: a node needs zero-tilt frames "
+               "(head tilt within 1 deg of level); check --image-topic and the head topic")  # fmt: skip
+        raise MappingError(msg)
+    stations = sum(NodeFlag.STATION in n.flags for n in graph.nodes)
+    report = BuildReport(Path(), opts.builder, tuple(str(r) for r in runs), counter[0], stops, len(graph.nodes),
+                         len(graph.edges), stations, seconds, tuple(events))  # fmt: skip
+    return graph, report
+
+
+def _require_calibration(frame: Frame, known: CameraCalibration | None, run: Path) -> None:
+    if frame.calibration is None and known is None:
+        msg = f"{run.name}: no camera calibration; pass --calib with a camera_info or OpenCV YAML"
+        raise CalibrationError(msg)
+
+
+def build_map(runs: list[Path], output: Path, options: BuildOptions | None = None,
+              on_frame: OnFrame | None = None) -> BuildReport:  # fmt: skip
+    """Build a map and save it to ``output`` (atomically: an existing map survives any failure)."""
+    graph, report = build_graph(runs, options, on_frame)
+    path = save_map(graph, output, tool_version=__version__)
+    return dataclasses.replace(report, output=path)
+
+
+def params_json(params: Params) -> str:
+    """The resolved params as JSON (recorded in the map; enums as their values)."""
+    return json.dumps(dataclasses.asdict(params), default=str, sort_keys=True)
+
+
+@dataclass(frozen=True, slots=True)
+class InspectReport:
+    """``graph inspect``: the map's statistics and the pictures written."""
+
+    path: Path
+    stats: dict[str, Any]
+    pictures: tuple[Path, ...]
+
+
+def inspect_map(path: Path, png: Path | None = None, node: int | None = None,
+                growth_png: Path | None = None) -> InspectReport:  # fmt: skip
+    """Statistics of a map; optionally its drawing, one node's panorama and neighbours, the growth plot."""
+    graph = load_map(path)
+    stats = graph_stats(graph)
+    pictures = []
+    if node is not None and not 0 <= node < len(graph.nodes):
+        msg = f"{path.name} has nodes 0..{len(graph.nodes) - 1}; there is no node {node}"
+        raise MappingError(msg)
+    if png is not None:
+        pictures.append(write_image(png, draw_map(graph)))
+    if node is not None:
+        target = (png.with_name(f"{png.stem}-node{node:04d}.png") if png is not None
+                  else path.with_name(f"{path.stem}-node{node:04d}.png"))  # fmt: skip
+        pictures.append(write_image(target, draw_node(graph, node)))
+        stats["node"] = _node_summary(graph, node)
+    if growth_png is not None:
+        times, vertices, edges = growth_curve(graph)
+        pictures.append(write_image(growth_png, draw_growth(times, vertices, edges)))
+    return InspectReport(path, stats, tuple(pictures))
+
+
+def _node_summary(graph: MapGraph, node: int) -> dict[str, Any]:
+    n = graph.nodes[node]
+    odom = None if n.odom is None else {"x_m": n.odom.x_m, "y_m": n.odom.y_m, "yaw_rad": n.odom.yaw_rad}
+    return {
+        "node": node, "frame_ids": [v.frame_id for v in n.views], "keypoints": [len(v.features) for v in n.views],
+        "odom": odom, "flags": sorted(str(f) for f in n.flags), "neighbours": graph.neighbours(node),
+    }  # fmt: skip
+
+
+def growth_table(events: Iterable[BuildEvent]) -> list[tuple[int, int, int]]:
+    """(stop, vertices, edges) after each stop: the data of [M07] Fig. 7."""
+    rows, vertices, edges = [], 0, 0
+    for i, event in enumerate(events):
+        vertices += int(event.added)
+        edges += len(event.edges)
+        rows.append((i, vertices, edges))
+    return rows
+
+
+__all__ = ["BuildOptions", "BuildReport", "InspectReport", "build_graph", "build_map", "growth_table", "inspect_map",
+           "params_json"]  # fmt: skip
