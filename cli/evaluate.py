@@ -10,7 +10,13 @@ from rich.table import Table
 
 from imgnav.adapters.config_files import load_robot_profile
 from imgnav.adapters.world_files import load_params
-from imgnav.api.evaluate import SegmentEval, eval_horizons_session, eval_segment_images, eval_segment_sessions
+from imgnav.api.evaluate import (
+    SegmentEval,
+    eval_horizons_session,
+    eval_relpose,
+    eval_segment_images,
+    eval_segment_sessions,
+)
 from imgnav.api.perception import HorizonOptions, SegmentOptions
 from imgnav.errors import ConfigError, ExitCode
 from imgnav.params import Params
@@ -95,3 +101,23 @@ def horizons_command(
           f"median relative error within {result.near_m:.0f} m {result.median_rel_error_near:.1%}, "
           f"frontier precision {result.frontier_precision:.2f} recall {result.frontier_recall:.2f} "
           f"({result.frontiers_predicted} found, {result.frontiers_expected} true)")  # fmt: skip
+
+
+@app.command("relpose")
+def relpose_command(
+    map_file: Annotated[Path, typer.Argument(help="A map from 'imgnav graph build'.", show_default=False)],
+    truth: Annotated[Path, typer.Option("--truth", help="The run with ground-truth poses.", show_default=False)],
+    json: JsonFlag = False,
+) -> None:
+    """Edge relative poses against ground truth: rotation, translation direction and scale errors."""
+    result = eval_relpose(map_file, truth)
+    if json:
+        print_json(result)
+        return
+    s = result.summary
+    print(f"{s.edges} edges ({s.essential_share:.0%} from the essential matrix, "
+          f"{result.unmatched_edges} without truth): "
+          f"rotation error median {s.median_rotation_deg:.2f} deg (p90 {s.p90_rotation_deg:.2f}), "
+          f"translation direction error median {s.median_direction_deg:.2f} deg (p90 {s.p90_direction_deg:.2f}, "
+          f"{s.scored_directions} edges), scale error median {s.median_abs_scale_m * 100:.1f} cm "
+          f"({s.median_rel_scale:.1%})")  # fmt: skip

@@ -16,6 +16,7 @@ from imgnav import __version__
 from imgnav.errors import ExitCode, ImgnavError
 
 from .evaluate import app as eval_app
+from .graph import app as graph_app
 from .perception import horizons_command, segment_command
 from .render import err, print_problem
 from .session import app as session_app
@@ -30,6 +31,7 @@ app = typer.Typer(
 )
 app.add_typer(session_app, name="session")
 app.add_typer(sim_app, name="sim")
+app.add_typer(graph_app, name="graph")
 app.add_typer(eval_app, name="eval")
 app.command("segment")(segment_command)
 app.command("horizons")(horizons_command)

@@ -10,11 +10,13 @@ import numpy as np
 
 from imgnav.adapters.frame_sources import InputFailure
 from imgnav.adapters.image_files import list_images, read_image, write_image
+from imgnav.adapters.map_store import load_map
 from imgnav.adapters.mcap import open_session
 from imgnav.api.perception import HorizonOptions, OnFrame, SegmentOptions, group_stops, polar_items
 from imgnav.errors import ImgnavError, InputError
 from imgnav.evaluation.masks import MaskScore, MaskSummary, score_mask, summarise_masks
 from imgnav.evaluation.ranges import match_frontiers, range_errors, restricted_to, visible_truth
+from imgnav.evaluation.relpose import EdgeError, RelposeSummary, edge_error, summarise
 from imgnav.perception.floor import FloorModel, segment_floor
 from imgnav.perception.frontier import detect_frontiers
 from imgnav.perception.horizon import merge_polar, polar_from_mask
@@ -173,4 +175,43 @@ def eval_horizons_session(session: Path, options: HorizonOptions, near_m: float 
                        tp / n_pred if n_pred else 1.0, tp / n_true if n_true else 1.0, n_pred, n_true)  # fmt: skip
 
 
-__all__ = ["HorizonEval", "SegmentEval", "eval_horizons_session", "eval_segment_images", "eval_segment_sessions"]
+
+
+@dataclass(frozen=True, slots=True)
+class RelposeEval:
+    """``eval relpose``: every edge's errors against the truth run, and their summary."""
+
+    map_path: Path
+    truth: Path
+    summary: RelposeSummary
+    edges: tuple[EdgeError, ...]
+    unmatched_edges: int  # edges whose nodes' frames are not in the truth run
+
+
+def eval_relpose(map_path: Path, truth_run: Path) -> RelposeEval:
+    """Score each edge's relative pose against the ground-truth poses of the run its nodes came from.
+
+    A node's true pose is the truth at its first view's stamp; views are matched to the run by stamp.
+
+    Raises:
+        InputError: the truth run has no ground-truth poses.
+    """
+    graph = load_map(map_path)
+    session = open_session(truth_run)
+    stamps = [node.views[0].stamp_ns for node in graph.nodes]
+    truths = session.truth_at(stamps)
+    if graph.nodes and not any(t is not None for t in truths):
+        msg = f"{truth_run.name} has no ground-truth poses at the map's stamps; pass the run the map was built from"
+        raise InputError(msg)
+    errors, unmatched = [], 0
+    for edge in graph.edges.values():
+        ta, tb = truths[edge.a], truths[edge.b]
+        if ta is None or tb is None:
+            unmatched += 1
+            continue
+        errors.append(edge_error(edge, ta, tb))
+    return RelposeEval(map_path, truth_run, summarise(errors), tuple(errors), unmatched)
+
+
+__all__ = ["HorizonEval", "RelposeEval", "SegmentEval", "eval_horizons_session", "eval_relpose", "eval_segment_images",
+           "eval_segment_sessions"]  # fmt: skip

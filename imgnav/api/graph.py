@@ -11,6 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from imgnav import __version__
+from imgnav.adapters.graph_export import export_graphml, export_json, export_mcap
 from imgnav.adapters.image_files import write_image
 from imgnav.adapters.map_store import load_map, save_map
 from imgnav.adapters.mcap import open_session
@@ -172,5 +173,19 @@ def growth_table(events: Iterable[BuildEvent]) -> list[tuple[int, int, int]]:
     return rows
 
 
-__all__ = ["BuildOptions", "BuildReport", "InspectReport", "build_graph", "build_map", "growth_table", "inspect_map",
-           "params_json"]  # fmt: skip
+
+
+EXPORTERS = {"graphml": export_graphml, "json": export_json, "mcap": export_mcap}
+
+
+def export_map(path: Path, fmt: str, output: Path | None = None) -> Path:
+    """Write the map as GraphML, JSON (no images or descriptors) or an MCAP SceneUpdate (Foxglove draws it)."""
+    if fmt not in EXPORTERS:
+        msg = f"unknown export format {fmt!r}; choose one of {', '.join(EXPORTERS)}"
+        raise MappingError(msg)
+    target = output or path.with_suffix(f".{fmt}")
+    return EXPORTERS[fmt](load_map(path), target)
+
+
+__all__ = ["BuildOptions", "BuildReport", "InspectReport", "build_graph", "build_map", "export_map", "growth_table",
+           "inspect_map", "params_json"]  # fmt: skip

@@ -7,12 +7,15 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from imgnav.adapters.mcap import messages, topics
 from imgnav.adapters.mcap.decoding import ChannelDecoders
 from imgnav.adapters.mcap.scan import McapScan, ScanState
 from imgnav.adapters.mcap.streams import AuxStreams, collect_aux, frames_from_images, is_truth_topic
 from imgnav.errors import DamagedSessionError, SessionError
 from imgnav.session import Frame, Pose2D, SessionInfo, TopicInfo
+from imgnav.session.sync import nearest_within
 
 Progress = Callable[[int, int], None]  # (done, total)
 
@@ -145,6 +148,14 @@ class McapSession:
     def trajectories(self) -> tuple[list[Pose2D], list[Pose2D]]:
         """(true poses, odometry poses) in stamp order, without decoding any image."""
         return list(self.aux.truth_pose.values), list(self.aux.odom.values)
+
+    def truth_at(self, stamps_ns: list[int]) -> list[Pose2D | None]:
+        """The ground-truth pose nearest each stamp (within the sync tolerance), without decoding images."""
+        series = self.aux.truth_pose
+        if not series or not stamps_ns:
+            return [None] * len(stamps_ns)
+        idx = nearest_within(np.asarray(stamps_ns, dtype=np.int64), series.array(), self.selection.sync_tolerance_ns)
+        return [series.values[int(i)] if i >= 0 else None for i in idx]
 
     @property
     def metadata(self) -> dict[str, dict[str, str]]:
