@@ -169,6 +169,7 @@ def ablation_variants() -> dict[str, tuple[FloorMethod, FloorParams]]:
         " + refit pass": (FloorMethod.DEFAULT, r(base, refit=True)),
         " - connectivity to seed": (FloorMethod.DEFAULT, r(base, keep_connected=False)),
         " - first-view edge cue": (FloorMethod.DEFAULT, r(base, first_view_edge_penalty=0.0)),
+        " edge cue: keep short edge fragments": (FloorMethod.DEFAULT, r(base, edge_min_width_px=1)),
         " + background above first edge": (FloorMethod.DEFAULT, r(base, first_view_background_above_edge=True)),
         " - edge-bounded growth": (FloorMethod.DEFAULT, r(base, first_view_grow_edge_max=0.0)),
         " growth on every frame": (FloorMethod.DEFAULT, r(base, grow_edge_max=base.first_view_grow_edge_max)),

@@ -62,9 +62,16 @@ class NodePose:
     pairs: tuple[PairPose, ...]
 
 
-def pair_pose(xa: NDArray[np.float64], xb: NDArray[np.float64], pan_a: float, pan_b: float, focal_px: float,
-              params: RelposeParams) -> tuple[float, float, int] | None:  # fmt: skip
-    """(yaw, direction, inliers) of robot b in robot a from matched normalised points, or None."""
+def essential_pose(xa: NDArray[np.float64], xb: NDArray[np.float64], focal_px: float, params: RelposeParams
+                   ) -> tuple[NDArray[np.float64], NDArray[np.float64], int] | None:  # fmt: skip
+    """Camera motion ``x_b = R x_a + t`` (|t| = 1) from matched normalised points, or None.
+
+    The five-point essential matrix with USAC_MAGSAC ([S08] II-C, ref. [14]), decomposed by
+    ``cv2.recoverPose`` (the cheirality check picks the one of four solutions with points in front).
+
+    Returns:
+        (R (3, 3), t (3,), inliers) when at least ``params.min_inliers`` points support it.
+    """
     if len(xa) < max(params.min_inliers, 5):
         return None
     e, mask = cv2.findEssentialMat(xa, xb, np.eye(3), method=cv2.USAC_MAGSAC, prob=params.ransac_confidence,
@@ -74,11 +81,21 @@ def pair_pose(xa: NDArray[np.float64], xb: NDArray[np.float64], pan_a: float, pa
     inliers, r, t, _mask = cv2.recoverPose(e, xa, xb, np.eye(3), mask=mask.copy())
     if inliers < params.min_inliers:
         return None
+    return np.asarray(r, np.float64), np.asarray(t, np.float64).reshape(3), int(inliers)
+
+
+def pair_pose(xa: NDArray[np.float64], xb: NDArray[np.float64], pan_a: float, pan_b: float, focal_px: float,
+              params: RelposeParams) -> tuple[float, float, int] | None:  # fmt: skip
+    """(yaw, direction, inliers) of robot b in robot a from matched normalised points, or None."""
+    found = essential_pose(xa, xb, focal_px, params)
+    if found is None:
+        return None
+    r, t, inliers = found
     ca, cb = camera_to_robot(pan_a), camera_to_robot(pan_b)
     r_ab = ca @ r.T @ cb.T
-    p_ab = -(ca @ r.T @ t.reshape(3))
+    p_ab = -(ca @ r.T @ t)
     yaw = math.atan2(r_ab[1, 0], r_ab[0, 0])
-    return yaw, math.atan2(p_ab[1], p_ab[0]), int(inliers)
+    return yaw, math.atan2(p_ab[1], p_ab[0]), inliers
 
 
 def view_pairs(a: Node, b: Node, yaw_prior_rad: float | None) -> list[tuple[int, int]]:
@@ -166,4 +183,4 @@ def _wrap(angle: float) -> float:
     return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 
-__all__ = ["NodePose", "PairPose", "camera_to_robot", "fuse", "node_pose", "pair_pose", "view_pairs"]
+__all__ = ["NodePose", "PairPose", "camera_to_robot", "essential_pose", "fuse", "node_pose", "pair_pose", "view_pairs"]

@@ -19,7 +19,8 @@ what measured better on the simulator and floor-dev (ablation in ``benchmarks/fl
   on the simulator runs, whose floors have grid lines):
 
   - an edge cue: each column's pixels above its first strong roughly-horizontal edge, scanning
-    up from the bottom (the wall-floor line), get a log-odds penalty (``edge_penalty``), and
+    up from the bottom (the wall-floor line; fragments narrower than ``edge_min_width_px`` are
+    floor texture and ignored), get a log-odds penalty (``edge_penalty``), and
     optionally also train the background model (``first_view_background_above_edge``);
   - edge-bounded growth (:func:`floor_refine.edge_bounded_growth`): floor superpixels are kept
     only when reachable from the seed across superpixel boundaries that are less than

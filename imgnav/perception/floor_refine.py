@@ -71,11 +71,14 @@ def edge_log_odds(image_bgr: NDArray[np.uint8], params: FloorParams) -> NDArray[
 
     Scanning up each column from the bottom row, the first Canny edge whose gradient is mostly
     vertical (``|gy| > |gx| / 2``: a wall-floor line, not a door frame) is taken as the floor's
-    far boundary; pixels above it get ``-edge_penalty``, those below 0.
+    far boundary; pixels above it get ``-edge_penalty``, those below 0. Edge fragments (8-connected)
+    spanning fewer than ``edge_min_width_px`` columns are ignored: specks of floor texture, glints
+    and grout ends rather than a line along the wall's foot.
 
     Args:
         image_bgr: (H, W, 3) uint8 working image.
-        params: ``edge_penalty``, ``edge_canny_low``, ``edge_canny_high``.
+        params: ``edge_penalty``, ``edge_canny_low``, ``edge_canny_high``, ``edge_skip``,
+            ``edge_min_width_px``.
 
     Returns:
         (H, W) float64 log-odds term.
@@ -84,7 +87,7 @@ def edge_log_odds(image_bgr: NDArray[np.uint8], params: FloorParams) -> NDArray[
     edges = cv2.Canny(gray, params.edge_canny_low, params.edge_canny_high) > 0
     gx = cv2.Sobel(gray, cv2.CV_32F, 1, 0, ksize=3)
     gy = cv2.Sobel(gray, cv2.CV_32F, 0, 1, ksize=3)
-    horizontal = edges & (np.abs(gy) > 0.5 * np.abs(gx))
+    horizontal = _wide_edges(edges & (np.abs(gy) > 0.5 * np.abs(gx)), params.edge_min_width_px)
     h = gray.shape[0]
     skip = max(1, round(h * params.edge_skip))
     flipped = horizontal[::-1][skip:]
@@ -92,6 +95,17 @@ def edge_log_odds(image_bgr: NDArray[np.uint8], params: FloorParams) -> NDArray[
     first = np.where(hit, h - 1 - skip - np.argmax(flipped, axis=0), -1)
     above = np.arange(h)[:, None] < first[None, :]
     out: NDArray[np.float64] = np.where(above, -params.edge_penalty, 0.0)
+    return out
+
+
+def _wide_edges(edges: NDArray[np.bool_], min_width_px: int) -> NDArray[np.bool_]:
+    """The edge pixels whose 8-connected fragment spans at least ``min_width_px`` columns (all if <= 1)."""
+    if min_width_px <= 1:
+        return edges
+    _, comp, stats, _ = cv2.connectedComponentsWithStats(edges.astype(np.uint8), connectivity=8)
+    keep = stats[:, cv2.CC_STAT_WIDTH] >= min_width_px
+    keep[0] = False
+    out: NDArray[np.bool_] = keep[comp]
     return out
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -129,6 +130,16 @@ def test_edge_cue_penalises_above_the_first_horizontal_edge() -> None:
     assert penalty.shape == (120, 160)
     assert (penalty[:35, 20:140] == -2.0).all()  # above the wall-floor line
     assert (penalty[45:, 20:140] == 0.0).all()  # the floor below it
+
+
+def test_edge_cue_ignores_short_edge_fragments() -> None:
+    image = _room(np.random.default_rng(2))  # floor below row 40, wall above
+    image[80:83, 60:62] = 255  # a glint on the floor: its edge fragment spans a few columns only
+    params = FloorParams(edge_penalty=2.0)
+    assert (edge_log_odds(image, replace(params, edge_min_width_px=1))[70:78, 60:62] == -2.0).all()
+    penalty = edge_log_odds(image, replace(params, edge_min_width_px=8))
+    assert (penalty[45:, 20:140] == 0.0).all()  # the glint ignored: the wall-floor line still bounds the floor
+    assert (penalty[:35, 20:140] == -2.0).all()
 
 
 def test_grabcut_refine_moves_a_rough_mask_onto_the_boundary() -> None:
