@@ -187,7 +187,10 @@ def verified_count(pa: NDArray[np.float32], pb: NDArray[np.float32]) -> int:
     """Correspondences consistent with one fundamental matrix (USAC_MAGSAC inliers, 1 px)."""
     if len(pa) < 8:
         return 0
-    f, mask = cv2.findFundamentalMat(pa, pb, cv2.USAC_MAGSAC, 1.0, 0.999)
+    try:
+        f, mask = cv2.findFundamentalMat(pa, pb, cv2.USAC_MAGSAC, 1.0, 0.999)
+    except cv2.error:  # USAC asserts on degenerate sets (all points on a line): no verified match
+        return 0
     return 0 if f is None or mask is None else int(mask.sum())
 
 

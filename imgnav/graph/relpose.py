@@ -74,8 +74,11 @@ def essential_pose(xa: NDArray[np.float64], xb: NDArray[np.float64], focal_px: f
     """
     if len(xa) < max(params.min_inliers, 5):
         return None
-    e, mask = cv2.findEssentialMat(xa, xb, np.eye(3), method=cv2.USAC_MAGSAC, prob=params.ransac_confidence,
-                                   threshold=params.ransac_threshold_px / focal_px)  # fmt: skip
+    try:
+        e, mask = cv2.findEssentialMat(xa, xb, np.eye(3), method=cv2.USAC_MAGSAC, prob=params.ransac_confidence,
+                                       threshold=params.ransac_threshold_px / focal_px)  # fmt: skip
+    except cv2.error:  # USAC asserts on degenerate point sets: no pose from this pair
+        return None
     if e is None or e.shape != (3, 3) or mask is None:
         return None
     inliers, r, t, _mask = cv2.recoverPose(e, xa, xb, np.eye(3), mask=mask.copy())
