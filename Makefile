@@ -11,7 +11,7 @@ export PYTHONHASHSEED := 0
 export OMP_NUM_THREADS := 1
 export OPENBLAS_NUM_THREADS := 1
 
-.PHONY: install test lint typecheck contracts pytest demo bench sample-runs pictures clean
+.PHONY: install test lint typecheck contracts pytest demo bench sample-runs pictures m07-fig7 clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -58,3 +58,10 @@ bench: $(STAMP)
 
 clean:
 	rm -rf $(VENV) build *.egg-info .mypy_cache .ruff_cache .pytest_cache
+
+# [M07] Fig. 7: vertices and edges of the incremental view graph against time, from a 100-stop random walk
+m07-fig7: $(STAMP)
+	mkdir -p out docs/images
+	$(BIN)/imgnav sim record aibo-arena --steps 100 --seed 4 -o out/arena-walk.mcap
+	$(BIN)/imgnav graph build out/arena-walk.mcap --builder incremental -o out/arena-walk.h5
+	$(BIN)/imgnav graph inspect out/arena-walk.h5 --growth-png docs/images/m07-fig7.png --png docs/images/arena-view-graph.png

@@ -1,7 +1,8 @@
 """``make bench``: every benchmark table; each row's ratio is against a baseline of the same run.
 
-Sections: the session layer (``session_io.py``), the simulator (``sim_render.py``) and perception
-(``perception.py``); ``python benchmarks/run.py perception`` runs one section.
+Sections: the session layer (``session_io.py``), the simulator (``sim_render.py``), perception
+(``perception.py``) and the map file (``map_store.py``); ``python benchmarks/run.py perception``
+runs one section.
 """
 
 from __future__ import annotations
@@ -10,6 +11,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+import map_store
 import perception
 import session_io
 import sim_render
@@ -17,7 +19,7 @@ import sim_render
 
 def main() -> None:
     print(f"{'benchmark':<28} {'variant':<36} {'value':>9} {'ratio':>7}")
-    sections = {"session": session_io, "sim": sim_render, "perception": perception}
+    sections = {"session": session_io, "sim": sim_render, "perception": perception, "map": map_store}
     chosen = sys.argv[1:] or list(sections)
     for name in chosen:
         section = sections[name]
