@@ -1,8 +1,8 @@
 """``make bench``: every benchmark table; each row's ratio is against a baseline of the same run.
 
 Sections: the session layer (``session_io.py``), the simulator (``sim_render.py``), perception
-(``perception.py``) and the map file (``map_store.py``); ``python benchmarks/run.py perception``
-runs one section.
+(``perception.py``), the map file (``map_store.py``) and map building (``graph_build.py``);
+``python benchmarks/run.py perception`` runs one section.
 """
 
 from __future__ import annotations
@@ -11,6 +11,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+import graph_build
 import map_store
 import perception
 import session_io
@@ -19,7 +20,8 @@ import sim_render
 
 def main() -> None:
     print(f"{'benchmark':<28} {'variant':<36} {'value':>9} {'ratio':>7}")
-    sections = {"session": session_io, "sim": sim_render, "perception": perception, "map": map_store}
+    sections = {"session": session_io, "sim": sim_render, "perception": perception, "map": map_store,
+                "graph": graph_build}  # fmt: skip
     chosen = sys.argv[1:] or list(sections)
     for name in chosen:
         section = sections[name]

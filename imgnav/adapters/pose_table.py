@@ -113,3 +113,26 @@ def read_waypoints(path: Path) -> list[tuple[float, float]]:
         msg = f"{path}: the route lists no waypoints"
         raise InputError(msg)
     return points
+
+
+def read_pose_lines(path: Path) -> list[tuple[tuple[float, float, float], tuple[float, float, float, float]]]:
+    """A ``tx ty tz qx qy qz qw`` file (one camera-to-world pose per line, TUM order without stamps).
+
+    Returns:
+        ((tx, ty, tz), (qx, qy, qz, qw)) per non-empty line.
+
+    Raises:
+        InputError: a line has not seven numbers.
+    """
+    poses = []
+    for number, line in enumerate(path.read_text().splitlines(), start=1):
+        if not line.strip() or line.lstrip().startswith("#"):
+            continue
+        fields = line.split()
+        if len(fields) != 7:
+            msg = f"{path.name}:{number}: expected 'tx ty tz qx qy qz qw', got {len(fields)} fields"
+            raise InputError(msg)
+        v = [_number(path, number, name, text) for name, text in zip(("tx", "ty", "tz", "qx", "qy", "qz", "qw"),
+                                                                      fields, strict=True)]  # fmt: skip
+        poses.append(((v[0], v[1], v[2]), (v[3], v[4], v[5], v[6])))
+    return poses

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -12,16 +13,28 @@ from imgnav.adapters.frame_sources import InputFailure
 from imgnav.adapters.image_files import list_images, read_image, write_image
 from imgnav.adapters.map_store import load_map
 from imgnav.adapters.mcap import open_session
+from imgnav.adapters.pose_table import read_pose_lines
 from imgnav.api.perception import HorizonOptions, OnFrame, SegmentOptions, group_stops, polar_items
 from imgnav.errors import ImgnavError, InputError
 from imgnav.evaluation.masks import MaskScore, MaskSummary, score_mask, summarise_masks
 from imgnav.evaluation.ranges import match_frontiers, range_errors, restricted_to, visible_truth
-from imgnav.evaluation.relpose import EdgeError, RelposeSummary, edge_error, summarise
+from imgnav.evaluation.relpose import (
+    EdgeError,
+    RelposeSummary,
+    camera_rotation_error_deg,
+    edge_error,
+    quaternion_matrix,
+    summarise,
+)
+from imgnav.graph.features import SiftExtractor, descriptor_matrix, ratio_matches
+from imgnav.graph.relpose import essential_pose
+from imgnav.params import Params
 from imgnav.perception.floor import FloorModel, segment_floor
 from imgnav.perception.frontier import detect_frontiers
 from imgnav.perception.horizon import merge_polar, polar_from_mask
 from imgnav.perception.overlay import overlay_floor
 from imgnav.session import Frame, PolarRange
+from imgnav.session.calibration import CameraCalibration, normalised_from_pixels
 
 
 @dataclass(frozen=True, slots=True)
@@ -213,5 +226,47 @@ def eval_relpose(map_path: Path, truth_run: Path) -> RelposeEval:
     return RelposeEval(map_path, truth_run, summarise(errors), tuple(errors), unmatched)
 
 
-__all__ = ["HorizonEval", "RelposeEval", "SegmentEval", "eval_horizons_session", "eval_relpose", "eval_segment_images",
-           "eval_segment_sessions"]  # fmt: skip
+
+
+@dataclass(frozen=True, slots=True)
+class PairRotation:
+    """One consecutive image pair: the five-point rotation against the given poses."""
+
+    first: int  # 1-based index of the pair's first image
+    matches: int
+    inliers: int
+    true_deg: float
+    error_deg: float
+
+
+def eval_pose_pairs(folder: Path, calibration: CameraCalibration, params: Params | None = None) -> list[PairRotation]:
+    """Relative rotation of consecutive posed images (a folder with ``color/N.png`` and ``pose.txt``).
+
+    Each pair goes through the map's own path: SIFT, ratio test, five-point essential matrix.
+
+    Raises:
+        InputError: the folder lacks ``pose.txt`` or an image.
+    """
+    p = params or Params()
+    poses = read_pose_lines(folder / "pose.txt")
+    extract = SiftExtractor(p.features)
+    features = [extract(read_image(folder / "color" / f"{i}.png").image) for i in range(1, len(poses) + 1)]
+    rotations = [quaternion_matrix(*q) for _t, q in poses]
+    results = []
+    for i in range(len(poses) - 1):
+        fa, fb = features[i], features[i + 1]
+        m = ratio_matches(descriptor_matrix(fa, p.features.root_sift), descriptor_matrix(fb, p.features.root_sift),
+                          p.features.ratio)  # fmt: skip
+        xa = normalised_from_pixels(fa.points[m[:, 0]], calibration)
+        xb = normalised_from_pixels(fb.points[m[:, 1]], calibration)
+        found = essential_pose(xa, xb, calibration.fx, p.relpose)
+        if found is None:
+            results.append(PairRotation(i + 1, len(m), 0, math.nan, math.nan))
+            continue
+        error, true = camera_rotation_error_deg(found[0], rotations[i], rotations[i + 1])
+        results.append(PairRotation(i + 1, len(m), found[2], true, error))
+    return results
+
+
+__all__ = ["HorizonEval", "PairRotation", "RelposeEval", "SegmentEval", "eval_horizons_session", "eval_pose_pairs",
+           "eval_relpose", "eval_segment_images", "eval_segment_sessions"]  # fmt: skip

@@ -72,4 +72,30 @@ def summarise(errors: list[EdgeError]) -> RelposeSummary:
                           _pct(50, np.abs(scale)), _pct(50, np.abs(rel)), essential)  # fmt: skip
 
 
-__all__ = ["EdgeError", "RelposeSummary", "edge_error", "summarise"]
+
+
+def quaternion_matrix(qx: float, qy: float, qz: float, qw: float) -> NDArray[np.float64]:
+    """The rotation matrix of a unit quaternion (x, y, z, w)."""
+    n = math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
+    x, y, z, w = qx / n, qy / n, qz / n, qw / n
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])  # fmt: skip
+
+
+def rotation_angle_deg(r: NDArray[np.float64]) -> float:
+    """The angle of a rotation matrix, degrees."""
+    return math.degrees(math.acos(float(np.clip((np.trace(r) - 1.0) / 2.0, -1.0, 1.0))))
+
+
+def camera_rotation_error_deg(r_est: NDArray[np.float64], r_wa: NDArray[np.float64], r_wb: NDArray[np.float64]
+                              ) -> tuple[float, float]:  # fmt: skip
+    """(error, true angle) of an estimated ``x_b = R x_a`` against camera-to-world rotations of a and b."""
+    r_true = r_wb.T @ r_wa
+    return rotation_angle_deg(r_est.T @ r_true), rotation_angle_deg(r_true)
+
+
+__all__ = ["EdgeError", "RelposeSummary", "camera_rotation_error_deg", "edge_error", "quaternion_matrix",
+           "rotation_angle_deg", "summarise"]  # fmt: skip
