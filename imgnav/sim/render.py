@@ -127,7 +127,7 @@ def _paint_walls(scene: Scene, hits: Hits, u: NDArray[np.float64], v: NDArray[np
         sel = (kinds == FaceKind.STATION) & (uu <= marker.width_m)
         sel &= (vv >= marker.bottom_m) & (vv <= marker.bottom_m + marker.height_m)
         if np.any(sel):
-            s = 1.0 - uu[sel] / marker.width_m
+            s = uu[sel] / marker.width_m  # the front face runs to the viewer's right: reads left to right
             rgb[face_px[sel]] = decal_albedo(marker, s, (vv[sel] - marker.bottom_m) / marker.height_m)
 
 
