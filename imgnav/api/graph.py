@@ -10,6 +10,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from imgnav import __version__
 from imgnav.adapters.graph_export import export_graphml, export_json, export_mcap
 from imgnav.adapters.image_files import write_image
@@ -151,7 +153,20 @@ def inspect_map(path: Path, png: Path | None = None, node: int | None = None,
     if growth_png is not None:
         times, vertices, edges = growth_curve(graph)
         pictures.append(write_image(growth_png, draw_growth(times, vertices, edges)))
+        stats["growth"] = _growth_samples(times, vertices, edges)
     return InspectReport(path, stats, tuple(pictures))
+
+
+def _growth_samples(times: Any, vertices: Any, edges: Any) -> list[dict[str, float]]:
+    """Vertices and edges at each quarter of the run's time ([M07] Fig. 7 in numbers)."""
+    if len(times) == 0:
+        return []
+    samples = []
+    for q in (0.25, 0.5, 0.75, 1.0):
+        t = q * float(times[-1])
+        i = max(int(np.searchsorted(times, t, side="right")) - 1, 0)
+        samples.append({"time_s": round(t, 1), "vertices": int(vertices[i]), "edges": int(edges[i])})
+    return samples
 
 
 def _node_summary(graph: MapGraph, node: int) -> dict[str, Any]:
