@@ -52,6 +52,9 @@ demo: $(STAMP)
 
 pictures: $(STAMP)
 	$(BIN)/python docs/make_pictures.py
+	mkdir -p out
+	$(BIN)/imgnav graph build sample_runs/lab-teach.mcap -o out/lab-teach.h5
+	$(BIN)/imgnav graph inspect out/lab-teach.h5 --png docs/images/lab-teach-graph.png --node 20
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run.py
