@@ -49,6 +49,9 @@ demo: $(STAMP)
 	$(BIN)/imgnav horizons $(SAMPLE) -o out/lab-teach --mcap out/lab-teach-results.mcap
 	$(BIN)/imgnav eval segment $(SAMPLE)
 	$(BIN)/imgnav eval horizons $(SAMPLE)
+	$(BIN)/imgnav graph build $(SAMPLE) -o out/lab-teach.h5
+	$(BIN)/imgnav graph inspect out/lab-teach.h5 --png out/lab-teach-graph.png
+	$(BIN)/imgnav eval relpose out/lab-teach.h5 --truth $(SAMPLE)
 
 pictures: $(STAMP)
 	$(BIN)/python docs/make_pictures.py
