@@ -183,6 +183,22 @@ class GraphParams:
     station_marker_id: int = -1  # [M07] III-C: the station's ArUco (DICT_4X4_50) id; -1 = any marker
 
 
+# --- localisation ([S08] II-D, [M07] Eq. 4); owned by imgnav/localise/ ---
+@dataclass(frozen=True, slots=True)
+class LocaliseParams:
+    """Place recognition: a global-descriptor shortlist, then verified SIFT matches re-rank it."""
+
+    vocabulary_size: int = 64  # VLAD visual words (k-means centres of RootSIFT descriptors)
+    pca_dims: int = 256  # VLAD (64 x 128) projected to this many dimensions, learned on the map
+    train_max_descriptors: int = 50_000  # descriptors sampled to learn the vocabulary
+    shortlist: int = 5  # stored images the global search proposes for verification
+    verify: str = "fundamental"  # "fundamental" (RANSAC inliers re-rank) or "none" (ratio-test matches)
+    min_score: int = 15  # [M07] Eq. 4: below this many verified matches the answer is "not localised"
+    min_detect_width_px: int = 320  # smaller images are upsampled before SIFT (low-resolution cameras)
+    sequence_hops: float = 1.5  # HMM transition scale: P(move k hops) ~ exp(-k / sequence_hops)
+    sequence_floor: float = 1e-3  # HMM: probability of a jump anywhere (kidnapping, a missed stretch)
+
+
 @dataclass(frozen=True, slots=True)
 class Params:
     """All stage parameters."""
@@ -195,3 +211,4 @@ class Params:
     features: FeatureParams = field(default_factory=FeatureParams)
     relpose: RelposeParams = field(default_factory=RelposeParams)
     graph: GraphParams = field(default_factory=GraphParams)
+    localise: LocaliseParams = field(default_factory=LocaliseParams)
