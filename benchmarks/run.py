@@ -14,6 +14,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import graph_build
 import map_store
 import perception
+import plan_bench
 import session_io
 import sim_render
 
@@ -21,7 +22,7 @@ import sim_render
 def main() -> None:
     print(f"{'benchmark':<28} {'variant':<36} {'value':>9} {'ratio':>7}")
     sections = {"session": session_io, "sim": sim_render, "perception": perception, "map": map_store,
-                "graph": graph_build}  # fmt: skip
+                "graph": graph_build, "plan": plan_bench}  # fmt: skip
     chosen = sys.argv[1:] or list(sections)
     for name in chosen:
         section = sections[name]

@@ -59,9 +59,10 @@ def verified_score(query: Features, stored: Features, params: Params) -> tuple[i
                                           1.0, 0.999)  # fmt: skip
     except cv2.error:  # degenerate (collinear) matches
         return len(pairs), 0, pairs[:0]
-    if fm is None or mask is None:
+    found: object = fm  # OpenCV returns None when no model fits (its stubs say otherwise)
+    if found is None or mask is None:
         return len(pairs), 0, pairs[:0]
-    keep = mask.ravel().astype(bool)
+    keep = np.asarray(mask).ravel().astype(bool)
     return len(pairs), int(keep.sum()), pairs[keep]
 
 
@@ -83,7 +84,7 @@ class Localiser:
         scale = self.params.localise.min_detect_width_px / width if width else 1.0
         if scale <= 1.0:
             return self.extract(image_bgr)
-        big = cv2.resize(image_bgr, None, fx=scale, fy=scale, interpolation=cv2.INTER_LINEAR)
+        big = np.asarray(cv2.resize(image_bgr, None, fx=scale, fy=scale, interpolation=cv2.INTER_LINEAR), np.uint8)
         feats = self.extract(big)
         kp = feats.keypoints.copy()
         kp[:, :3] /= scale  # back to the query's pixels (x, y, size)
