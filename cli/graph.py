@@ -57,11 +57,11 @@ def build_command(
         return
     print(f"built {report.nodes} nodes, {report.edges} edges ({report.stations} station nodes) from "
           f"{report.stops} panoramas, {report.frames} frames in {report.seconds:.1f} s "
-          f"({report.frames_per_s:.1f} frames/s) -> {report.output}")  # fmt: skip
+          f"({report.frames_per_s:.1f} frames/s), {report.index_note} -> {report.output}")  # fmt: skip
 
 
 def _plain_report(report: Any) -> dict[str, Any]:
-    fields = ("output", "builder", "sessions", "frames", "stops", "nodes", "edges", "stations", "seconds")
+    fields = ("output", "builder", "sessions", "frames", "stops", "nodes", "edges", "stations", "seconds", "index_note")
     plain = {name: getattr(report, name) for name in fields}
     plain["output"] = str(plain["output"])
     plain["frames_per_s"] = report.frames_per_s

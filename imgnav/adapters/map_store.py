@@ -51,6 +51,7 @@ from numpy.typing import NDArray
 from imgnav import __version__
 from imgnav.errors import MappingError
 from imgnav.graph.model import Edge, EdgeKind, Features, MapGraph, Node, NodeFlag, PoseSource, RelativePose, View
+from imgnav.localise.index import RetrievalIndex
 from imgnav.session import Pose2D
 
 FORMAT = "imgnav-map"
@@ -90,6 +91,7 @@ def save_map(
     tool_version: str | None = None,
     *,
     compression: FeatureCompression = FeatureCompression.NONE,
+    index: RetrievalIndex | None = None,
 ) -> Path:
     """Write ``graph`` to ``path`` atomically (temporary file, fsync, rename, fsync the folder).
 
@@ -98,6 +100,7 @@ def save_map(
         path: the map file; an existing one is replaced only once the new one is complete.
         tool_version: recorded in the file (default: this imgnav's version).
         compression: filter on the feature datasets (default none; see the module docstring).
+        index: the retrieval index to store with the map (the optional ``/index`` group).
 
     Returns:
         ``path``.
@@ -110,6 +113,8 @@ def save_map(
     try:
         with h5py.File(tmp, "w") as f:
             _write_graph(f, graph, tool_version or __version__, compression)
+            if index is not None:
+                _write_index(f.create_group("index"), index)
             f.flush()
         fd = os.open(tmp, os.O_RDONLY)
         try:
@@ -147,6 +152,40 @@ def load_map(path: Path) -> MapGraph:
             return _read_graph(f, path)
         except (OSError, KeyError, ValueError, TypeError) as err:
             raise _corrupt(path, err) from err
+
+
+def load_index(path: Path) -> RetrievalIndex:
+    """The retrieval index stored with a map.
+
+    Raises:
+        MappingError: as :func:`load_map`, or the map has no index.
+    """
+    path = Path(path)
+    with _open(path) as f:
+        if "index" not in f:
+            msg = (f"{path.name} has no retrieval index (written without one, or by an older imgnav); "
+                   f"rebuild it with 'imgnav graph build'")  # fmt: skip
+            raise MappingError(msg)
+        try:
+            g = f["index"]
+            index = RetrievalIndex(
+                np.asarray(g["centres"][()], np.float32), np.asarray(g["mean"][()], np.float32),
+                np.asarray(g["components"][()], np.float32), np.asarray(g["vectors"][()], np.float32),
+                np.asarray(g["keys"][()], np.int64).reshape(-1, 2), bool(g.attrs["root_sift"]),
+            )  # fmt: skip
+        except (OSError, KeyError, ValueError, TypeError) as err:
+            raise _corrupt(path, err) from err
+    if len(index.vectors) != len(index.keys) or index.vectors.shape[1] != index.components.shape[0]:
+        msg = f"{path.name}: the retrieval index is inconsistent (vectors and keys differ); {_BUILD}"
+        raise MappingError(msg)
+    return index
+
+
+def _write_index(g: h5py.Group, index: RetrievalIndex) -> None:
+    g.attrs["root_sift"] = bool(index.root_sift)
+    for name, data in (("centres", index.centres), ("mean", index.mean), ("components", index.components),
+                       ("vectors", index.vectors), ("keys", index.keys)):  # fmt: skip
+        g.create_dataset(name, data=data)
 
 
 def map_info(path: Path) -> MapFileInfo:

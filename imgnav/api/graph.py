@@ -17,10 +17,11 @@ from imgnav.adapters.graph_export import export_graphml, export_json, export_mca
 from imgnav.adapters.image_files import write_image
 from imgnav.adapters.map_store import load_map, save_map
 from imgnav.adapters.mcap import open_session
-from imgnav.errors import CalibrationError, MappingError
+from imgnav.errors import CalibrationError, LocalisationError, MappingError
 from imgnav.graph.build import BUILDERS, BuildEvent, Stop, StopAssembler
 from imgnav.graph.draw import draw_growth, draw_map, draw_node, graph_stats, growth_curve
 from imgnav.graph.model import MapGraph, NodeFlag
+from imgnav.localise.index import RetrievalIndex, train_index
 from imgnav.params import Params
 from imgnav.session import CameraCalibration, Frame
 
@@ -50,6 +51,7 @@ class BuildReport:
     stations: int
     seconds: float
     events: tuple[BuildEvent, ...] = ()
+    index_note: str = ""
 
     @property
     def frames_per_s(self) -> float:
@@ -116,8 +118,15 @@ def build_map(runs: list[Path], output: Path, options: BuildOptions | None = Non
               on_frame: OnFrame | None = None) -> BuildReport:  # fmt: skip
     """Build a map and save it to ``output`` (atomically: an existing map survives any failure)."""
     graph, report = build_graph(runs, options, on_frame)
-    path = save_map(graph, output, tool_version=__version__)
-    return dataclasses.replace(report, output=path)
+    params = (options or BuildOptions()).params
+    index: RetrievalIndex | None = None
+    try:
+        index = train_index(graph, params.localise)
+        note = f"retrieval index of {len(index)} views"
+    except LocalisationError as err:  # a tiny map: saved without an index; localise says so
+        note = str(err)
+    path = save_map(graph, output, tool_version=__version__, index=index)
+    return dataclasses.replace(report, output=path, index_note=note)
 
 
 def params_json(params: Params) -> str:

@@ -88,6 +88,14 @@ class RetrievalIndex:
         self.vectors = np.vstack([self.vectors, vecs])
         self.keys = np.vstack([self.keys, keys])
 
+    def sync(self, graph: MapGraph) -> int:
+        """Index the views of nodes added to the map since the index was last updated; returns how many."""
+        done = int(self.keys[:, 0].max()) + 1 if len(self.keys) else 0
+        before = len(self)
+        for node in graph.nodes[done:]:
+            self.add(node.node_id, [v.features for v in node.views])
+        return len(self) - before
+
     def search(self, query: F32, k: int) -> tuple[NDArray[np.int64], F32]:
         """Row indices and cosine similarities of the ``k`` most similar stored views, best first."""
         if len(self) == 0:
