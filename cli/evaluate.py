@@ -17,6 +17,7 @@ from imgnav.api.evaluate import (
     eval_segment_images,
     eval_segment_sessions,
 )
+from imgnav.api.localise import LocaliseOptions, eval_localise
 from imgnav.api.perception import HorizonOptions, SegmentOptions
 from imgnav.errors import ConfigError, ExitCode
 from imgnav.params import Params
@@ -121,3 +122,35 @@ def relpose_command(
           f"translation direction error median {s.median_direction_deg:.2f} deg (p90 {s.p90_direction_deg:.2f}, "
           f"{s.scored_directions} edges), scale error median {s.median_abs_scale_m * 100:.1f} cm "
           f"({s.median_rel_scale:.1%})")  # fmt: skip
+
+
+@app.command("localise")
+def localise_command(
+    map_file: Annotated[Path, typer.Argument(help="A map from 'imgnav graph build'.", show_default=False)],
+    queries: Annotated[Path, typer.Argument(help="A query session with ground truth, or an image folder.",
+                                            show_default=False)],
+    truth: Annotated[Path | None, typer.Option("--truth", help="For an image folder: CSV 'query,node'.")] = None,
+    map_truth: Annotated[
+        Path | None, typer.Option("--map-truth", help="The map's run with ground truth (default: its sources).")
+    ] = None,
+    sequence: Annotated[bool, typer.Option("--sequence", help="HMM over the query order.")] = False,
+    causal: Annotated[bool, typer.Option("--causal", help="With --sequence: past queries only.")] = False,
+    panorama: Annotated[bool, typer.Option("--panorama", help="Localise each stop's views together.")] = False,
+    params: ParamsFile = None,
+    json: JsonFlag = False,
+) -> None:
+    """Recall@1 and @5, precision-recall AUC and latency of localisation against ground truth."""
+    options = LocaliseOptions(5, sequence, causal, panorama, _params(params))
+    with frame_counter("eval localise") as tick:
+        result = eval_localise(map_file, queries, options, map_truth, truth, on_frame=tick)
+    if json:
+        print_json(result)
+    else:
+        print(f"{result.queries} queries ({result.mode}; correct = {result.criterion}): "
+              f"recall@1 {result.recall_at_1:.3f}, recall@5 {result.recall_at_5:.3f}, PR AUC {result.pr_auc:.3f}, "
+              f"{result.localised} localised, median {result.median_latency_ms:.1f} ms per query "
+              "after feature extraction")  # fmt: skip
+    for failure in result.failures:
+        print_problem("error", failure.message)
+    if result.failures:
+        raise typer.Exit(int(ExitCode.PARTIAL))

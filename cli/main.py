@@ -17,6 +17,7 @@ from imgnav.errors import ExitCode, ImgnavError
 
 from .evaluate import app as eval_app
 from .graph import app as graph_app
+from .localise import localise_command, plan_command
 from .perception import horizons_command, segment_command
 from .render import err, print_problem
 from .session import app as session_app
@@ -35,6 +36,8 @@ app.add_typer(graph_app, name="graph")
 app.add_typer(eval_app, name="eval")
 app.command("segment")(segment_command)
 app.command("horizons")(horizons_command)
+app.command("localise")(localise_command)
+app.command("plan")(plan_command)
 
 
 def _version(value: bool) -> None:

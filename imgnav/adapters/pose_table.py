@@ -136,3 +136,31 @@ def read_pose_lines(path: Path) -> list[tuple[tuple[float, float, float], tuple[
                                                                       fields, strict=True)]  # fmt: skip
         poses.append(((v[0], v[1], v[2]), (v[3], v[4], v[5], v[6])))
     return poses
+
+
+def read_truth_list(path: Path) -> dict[str, str]:
+    """A localisation truth list: CSV with header ``query,node`` (node: a node id or a stored frame id).
+
+    Raises:
+        InputError: the file is missing, lacks the columns, or names a query twice.
+    """
+    try:
+        text = path.read_text()
+    except OSError as err:
+        msg = f"{path}: {err.strerror}; pass a CSV with the header 'query,node'"
+        raise InputError(msg) from err
+    reader = csv.DictReader(text.splitlines())
+    if reader.fieldnames is None or not {"query", "node"} <= set(reader.fieldnames):
+        msg = f"{path}: the header must be 'query,node', got {reader.fieldnames}"
+        raise InputError(msg)
+    out: dict[str, str] = {}
+    for line, row in enumerate(reader, start=2):
+        query, node = (row.get("query") or "").strip(), (row.get("node") or "").strip()
+        if not query or not node:
+            msg = f"{path}:{line}: both 'query' and 'node' are needed"
+            raise InputError(msg)
+        if query in out:
+            msg = f"{path}:{line}: query {query!r} is listed twice"
+            raise InputError(msg)
+        out[query] = node
+    return out
