@@ -48,9 +48,9 @@ def localise_command(
     options = LocaliseOptions(top_k, sequence, causal, panorama, _params(params))
     with frame_counter("localise") as tick:
         report = localise_inputs(map_file, queries, options, png, on_frame=tick)
-    if json:
+    if json and report.answers:
         print_json(report)
-    else:
+    elif report.answers:
         table = Table("query", "node", "stored image", "score", "matches", "top candidates", title=f"{report.mode}")
         for a in report.answers:
             cands = ", ".join(f"{c.node}:{c.score}" for c in a.candidates)
