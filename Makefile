@@ -52,12 +52,17 @@ demo: $(STAMP)
 	$(BIN)/imgnav graph build $(SAMPLE) -o out/lab-teach.h5
 	$(BIN)/imgnav graph inspect out/lab-teach.h5 --png out/lab-teach-graph.png
 	$(BIN)/imgnav eval relpose out/lab-teach.h5 --truth $(SAMPLE)
+	$(BIN)/imgnav eval localise out/lab-teach.h5 sample_runs/lab-query.mcap --sequence
+	$(BIN)/imgnav plan out/lab-teach.h5 --from 0 --to 22 --png out/lab-teach-route.png
 
 pictures: $(STAMP)
 	$(BIN)/python docs/make_pictures.py
 	mkdir -p out
 	$(BIN)/imgnav graph build sample_runs/lab-teach.mcap -o out/lab-teach.h5
 	$(BIN)/imgnav graph inspect out/lab-teach.h5 --png docs/images/lab-teach-graph.png --node 20
+	$(BIN)/imgnav plan out/lab-teach.h5 --from 0 --to 22 --png docs/images/lab-teach-route.png
+	$(BIN)/imgnav localise out/lab-teach.h5 sample_runs/lab-query.mcap --png out/localise > /dev/null
+	cp out/localise/0010-pano3.png docs/images/localise-match.png
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run.py
