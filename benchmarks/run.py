@@ -12,6 +12,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import graph_build
+import localise_bench
 import map_store
 import perception
 import plan_bench
@@ -22,7 +23,7 @@ import sim_render
 def main() -> None:
     print(f"{'benchmark':<28} {'variant':<36} {'value':>9} {'ratio':>7}")
     sections = {"session": session_io, "sim": sim_render, "perception": perception, "map": map_store,
-                "graph": graph_build, "plan": plan_bench}  # fmt: skip
+                "graph": graph_build, "plan": plan_bench, "localise": localise_bench}  # fmt: skip
     chosen = sys.argv[1:] or list(sections)
     for name in chosen:
         section = sections[name]

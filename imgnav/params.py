@@ -188,12 +188,13 @@ class GraphParams:
 class LocaliseParams:
     """Place recognition: a global-descriptor shortlist, then verified SIFT matches re-rank it."""
 
-    vocabulary_size: int = 64  # VLAD visual words (k-means centres of RootSIFT descriptors)
-    pca_dims: int = 256  # VLAD (64 x 128) projected to this many dimensions, learned on the map
+    vocabulary_size: int = 128  # VLAD visual words (k-means centres of RootSIFT descriptors)
+    pca_dims: int = 128  # VLAD (128 x 128) projected to this many dimensions, learned on the map
     train_max_descriptors: int = 50_000  # descriptors sampled to learn the vocabulary
     shortlist: int = 5  # stored images the global search proposes for verification
     verify: str = "fundamental"  # "fundamental" (RANSAC inliers re-rank) or "none" (ratio-test matches)
     min_score: int = 15  # [M07] Eq. 4: below this many verified matches the answer is "not localised"
+    similarity_weight: float = 0.5  # re-rank by score / best score + this x similarity / best similarity
     min_detect_width_px: int = 320  # smaller images are upsampled before SIFT (low-resolution cameras)
     sequence_hops: float = 1.5  # HMM transition scale: P(move k hops) ~ exp(-k / sequence_hops)
     sequence_floor: float = 1e-3  # HMM: probability of a jump anywhere (kidnapping, a missed stretch)
