@@ -127,3 +127,20 @@ def test_plan_from_an_image_localises_it_first(lab_map: Path, tmp_path: Path) ->
     assert p.returncode == 0, p.stderr
     plan = json.loads(p.stdout)
     assert plan["route"]["nodes"][0] == node and f"image {query.name}" in plan["start"]
+
+
+def test_eval_localise_on_an_image_folder_with_a_truth_list(lab_map: Path, tmp_path: Path) -> None:
+    folder = tmp_path / "photos"
+    folder.mkdir()
+    names = [_query_image(folder, i)[0] for i in (0, 60)]
+    answers = json.loads(imgnav("localise", lab_map, folder, "--json").stdout)["answers"]
+    truth = tmp_path / "truth.csv"
+    truth.write_text("query,node\n" + "".join(f"{a['query']},{a['node']}\n" for a in answers))
+    r = imgnav("eval", "localise", lab_map, folder, "--truth", truth, "--json")
+    assert r.returncode == 0, r.stderr
+    result = json.loads(r.stdout)
+    assert result["queries"] == len(names) == 2 and result["recall_at_1"] == 1.0
+    wrong = tmp_path / "wrong.csv"
+    wrong.write_text("query,node\n" + "".join(f"{a['query']},{(a['node'] + 20) % 45}\n" for a in answers))
+    assert json.loads(imgnav("eval", "localise", lab_map, folder, "--truth", wrong, "--json").stdout)[
+        "recall_at_1"] == 0.0
