@@ -5,8 +5,8 @@ assigned to the nearest of ``vocabulary_size`` k-means centres, the residuals su
 each centre's block L2-normalised (intra-normalisation), signed square-rooted and the whole
 L2-normalised; a PCA learned on the map's own views projects it to ``pca_dims`` dimensions
 (re-normalised). A query's candidates are the stored views of highest cosine similarity: an exact
-inner product over the stacked vectors (one BLAS matrix-vector product: about 2 ms at 100k
-images of 256 floats on one core), so no approximate index is needed at these sizes.
+inner product over the stacked vectors (one BLAS matrix-vector product, memory-bound: a few ms
+at 100k images of 192 floats on one core), so no approximate index is needed at these sizes.
 
 The index grows with the map: :meth:`RetrievalIndex.add` encodes new views with the vocabulary
 and PCA learned when the index was created (``train``); retraining is only needed when the place

@@ -55,7 +55,7 @@ def verified_score(query: Features, stored: Features, params: Params) -> tuple[i
     if params.localise.verify == "none" or len(pairs) < 8:
         return len(pairs), len(pairs) if params.localise.verify == "none" else 0, pairs
     try:
-        fm, mask = cv2.findFundamentalMat(query.points[pairs[:, 0]], stored.points[pairs[:, 1]], cv2.USAC_MAGSAC,
+        fm, mask = cv2.findFundamentalMat(query.points[pairs[:, 0]], stored.points[pairs[:, 1]], cv2.USAC_FAST,
                                           1.0, 0.999)  # fmt: skip
     except cv2.error:  # degenerate (collinear) matches
         return len(pairs), 0, pairs[:0]
@@ -71,7 +71,7 @@ def rerank(candidates: list[Candidate], similarity_weight: float) -> list[Candid
 
     Per-query normalisation makes a query with many matches everywhere and one with few weigh
     alike; the similarity breaks near-ties of the verified score between look-alike places
-    (measured on lab-query: recall@1 0.949 by score alone, 0.956 fused at 0.5).
+    (measured on lab-query with a 128-word index: recall@1 0.949 by score alone, 0.956 fused at 0.5).
     """
     if not candidates:
         return []
