@@ -3,12 +3,16 @@
 from __future__ import annotations
 
 import math
+import signal
+import sys
+import threading
 from pathlib import Path
 from typing import Annotated
 
 import typer
 from rich.table import Table
 
+from imgnav.api.serve import ServeAddresses, ServeRequest, serve_sim
 from imgnav.api.sim import RecordRequest, RenderRequest, list_worlds, map_to_file, record_to_file, render_to_file
 from imgnav.errors import ConfigError
 from imgnav.session import Pose2D
@@ -106,3 +110,30 @@ def record_command(
         print_json(report)
     else:
         print(f"wrote {report.frames} frames ({report.stops} stops) to {report.output}")
+
+
+@app.command("serve")
+def serve_command(
+    world: WorldArg,
+    seed: Annotated[int, typer.Option("--seed", help="Random seed (sensor and encoder noise).")] = 0,
+    port_link: Annotated[
+        Path | None, typer.Option("--port-link", help="Also make this symlink to the robot's pty.")
+    ] = None,
+    http_port: Annotated[int, typer.Option("--http-port", help="Camera stream port on 127.0.0.1 (0: any).")] = 0,
+) -> None:
+    """Serve the simulated robot as a serial device (pty) and its camera as an MJPEG stream, until Ctrl-C.
+
+    Prints 'robot: /dev/pts/N' and 'camera: http://127.0.0.1:PORT/stream.mjpg'. The robot speaks
+    the line protocol in the README ('Robot line protocol'); '$STATUS' reports its state.
+    """
+    stop = threading.Event()
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, lambda *_: stop.set())
+
+    def ready(addresses: ServeAddresses) -> None:
+        print(f"robot: {addresses.robot}", flush=True)
+        print(f"camera: {addresses.camera}", flush=True)
+
+    report = serve_sim(ServeRequest(world, seed, http_port, port_link=port_link), stop, ready)
+    print(f"stopped: {report.commands} commands, {report.rejected} rejected lines, "
+          f"{report.watchdog_stops} watchdog stops, {report.travelled_m:.2f} m travelled", file=sys.stderr)  # fmt: skip
