@@ -154,3 +154,53 @@ def localise_command(
         print_problem("error", failure.message)
     if result.failures:
         raise typer.Exit(int(ExitCode.PARTIAL))
+
+
+# --- ``imgnav eval explore``: [S08] frontiers vs [M07]'s random walk (owned by imgnav/api/explore.py) ---
+@app.command("explore")
+def explore_command(
+    sim: Annotated[list[str], typer.Option("--sim", help="World(s) to explore (repeat for several).")],
+    seed: Annotated[int, typer.Option("--seed", help="Random seed (noise, random walk).")] = 0,
+    max_stops: Annotated[int | None, typer.Option("--max-stops", help="Stop each run after this many stops.")] = None,
+    params: ParamsFile = None,
+    json: JsonFlag = False,
+) -> None:
+    """Explore each world with both policies; one table: coverage, metres, nodes, collisions."""
+    from imgnav.api.explore import compare_policies
+
+    reports = [r for world in sim for r in compare_policies(world, seed, max_stops, _params(params))]
+    if json:
+        print_json(reports)
+        return
+    table = Table("world", "policy", "coverage", "metres", "metres to 95%", "nodes", "collisions", "ended")
+    for r in reports:
+        to_target = "never" if r.metres_to_target == float("inf") else f"{r.metres_to_target:.1f}"
+        table.add_row(r.world, r.policy, f"{r.coverage:.1%}", f"{r.travelled_m:.1f}", to_target, str(r.nodes),
+                      str(r.collisions), str(r.reason))  # fmt: skip
+    out.print(table)
+
+
+# --- eval home ([M07] III-C homing in the simulator); owned by imgnav/api/home.py ---
+@app.command("home")
+def home_command(
+    sim: Annotated[str, typer.Option("--sim", help="The simulated world (with a station).")] = "aibo-arena",
+    starts: Annotated[int, typer.Option("--starts", help="Random collision-free starts.")] = 20,
+    seed: Annotated[int, typer.Option("--seed", help="Seed of the starts (and of the map's run).")] = 0,
+    map_file: Annotated[Path | None, typer.Option("--map", help="A map (default: record and build one).")] = None,
+    params: ParamsFile = None,
+    json: JsonFlag = False,
+) -> None:
+    """Homing success: from random starts, localise, plan to the station, servo, dock; final gap <= 0.3 m."""
+    from imgnav.api.home import HomeRequest, eval_home
+
+    report = eval_home(HomeRequest(sim, starts, seed, map_file, params=_params(params)))
+    if json:
+        print_json(report)
+        return
+    ev = report.evaluation
+    print(f"{ev.world}: {sum(t.success for t in ev.trials)}/{len(ev.trials)} starts within 0.3 m of the station "
+          f"({ev.success_rate:.0%}); median gap {ev.median_gap_m:.3f} m; map {report.nodes} nodes, "
+          f"{report.station_nodes} station nodes ({report.map_source}); {report.seconds:.0f} s")  # fmt: skip
+    for i, t in enumerate(ev.trials):
+        print(f"  start {i:2d} ({t.start.x_m:.2f}, {t.start.y_m:.2f}): gap {t.gap_m:.3f} m "
+              f"{'ok' if t.success else 'FAIL'} route {list(t.route)} {t.reason}")  # fmt: skip

@@ -15,7 +15,9 @@ import typer
 from imgnav import __version__
 from imgnav.errors import ExitCode, ImgnavError
 
+from .drive import drive_command
 from .evaluate import app as eval_app
+from .explore import explore_command
 from .graph import app as graph_app
 from .localise import localise_command, plan_command
 from .perception import horizons_command, segment_command
@@ -38,6 +40,8 @@ app.command("segment")(segment_command)
 app.command("horizons")(horizons_command)
 app.command("localise")(localise_command)
 app.command("plan")(plan_command)
+app.command("drive")(drive_command)
+app.command("explore")(explore_command)
 
 
 def _version(value: bool) -> None:

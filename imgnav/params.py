@@ -200,6 +200,59 @@ class LocaliseParams:
     sequence_floor: float = 1e-3  # HMM: probability of a jump anywhere (kidnapping, a missed stretch)
 
 
+# --- look-and-move servoing ([S08] II-D) and homing ([M07] III-C); owned by imgnav/control/servo*.py, home*.py ---
+@dataclass(frozen=True, slots=True)
+class ServoParams:
+    """[S08] II-D look-and-move: triangulate two stored views, P3P the current one, move, repeat."""
+
+    tolerance_m: float = 0.15  # reached when the PnP position is this near the waypoint
+    via_tolerance_m: float = 0.30  # looser tolerance at the route's intermediate waypoints
+    max_attempts: int = 6  # look-and-move cycles before the servo gives up
+    max_failures: int = 3  # consecutive looks without a pose before it gives up
+    min_points: int = 12  # triangulated points a view needs to be looked at
+    min_inliers: int = 20  # PnP RANSAC inliers a pose needs
+    max_yaw_jump_rad: float = math.radians(35.0)  # a PnP heading this far from the guess is a wrong solution
+    reprojection_px: float = 3.0  # PnP RANSAC inlier threshold (and the triangulation's check)
+    max_step_m: float = 1.0  # longest drive of one cycle
+    fallback_step_m: float = 0.25  # essential-matrix fallback: direction only, drive this far
+    candidate_views: int = 5  # waypoint views tried per look (best triangulated first)
+    fused_views: int = 3  # a look takes the median pose of this many views' PnP poses
+
+
+@dataclass(frozen=True, slots=True)
+class HomeParams:
+    """[M07] III-C homing: localise, plan to a station node, servo, approach the marker."""
+
+    weights: str = "m07"  # route weights: "m07" (learned) or "s08" (travel time)
+    station_marker_id: int = 3  # the station's ArUco id (DICT_4X4_50); aibo-arena's is 3
+    robot_radius_m: float = 0.20  # the body's footprint radius (imgnav.sim RobotParams.radius_m)
+    stop_gap_m: float = 0.10  # final approach: stop with the body this far from the station's front face
+    max_shortcut_m: float = 0.6  # loop/recognised edges longer than this are not driven (may cross obstacles)
+    dock_range_m: float = 1.4  # station nodes whose views show the marker this near are the route's targets
+    approach_tolerance_m: float = 0.06  # the approach point is reached this near
+    approach_attempts: int = 8  # marker look-and-move cycles
+    search_pans: int = 9  # pans scanned (over the head's range) when the marker is not in view
+
+
+@dataclass(frozen=True, slots=True)
+class ExploreParams:
+    """[S08] Alg. 1 frontier exploration (and the [M07] random-walk baseline's loop): safety and limits.
+
+    [S08] gives the structure (frontiers nearest the heading first, a stop every 0.5 m, backtracking
+    through the graph) but no numbers for these; they were chosen on the simulator's lab and corridor-t.
+    """
+
+    max_stops: int = 400  # the run ends after this many stops (nodes)
+    max_distance_m: float = 400.0  # ...or after driving this far
+    robot_radius_m: float = 0.20  # the body's footprint radius (the simulator's RobotParams.radius_m)
+    clearance_m: float = 0.10  # kept beyond the radius from the measured range d(theta) along a drive
+    reached_radius_m: float = 0.40  # a frontier whose target has a node this near is explored
+    seen_beyond_m: float = 0.50  # ...or whose target a later view sees free at least this far beyond it
+    min_move_m: float = 0.10  # a drive towards a frontier shorter than this: the frontier is blocked
+    back_off_m: float = 0.10  # after a bump, reverse this far
+    route_weights: str = "s08"  # [S08] II-D: backtrack over the travel-time weights
+
+
 @dataclass(frozen=True, slots=True)
 class Params:
     """All stage parameters."""
@@ -213,3 +266,6 @@ class Params:
     relpose: RelposeParams = field(default_factory=RelposeParams)
     graph: GraphParams = field(default_factory=GraphParams)
     localise: LocaliseParams = field(default_factory=LocaliseParams)
+    servo: ServoParams = field(default_factory=ServoParams)
+    home: HomeParams = field(default_factory=HomeParams)
+    explore: ExploreParams = field(default_factory=ExploreParams)

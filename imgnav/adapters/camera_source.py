@@ -9,6 +9,7 @@ arrived after a given moment (after the head stopped, say).
 
 from __future__ import annotations
 
+import os
 import threading
 import time
 from dataclasses import dataclass
@@ -19,6 +20,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from imgnav.errors import LinkError
+
+# FFmpeg logs a dropped stream on stderr itself; imgnav reports it as one line (AV_LOG_QUIET = -8)
+os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "-8")
 
 
 class FrameStream(Protocol):

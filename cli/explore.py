@@ -1,0 +1,53 @@
+"""``imgnav explore``: autonomous exploration ([S08] Alg. 1, or [M07]'s random walk) that builds a map."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from imgnav.adapters.world_files import load_params
+from imgnav.api.explore import ExploreReport, ExploreRequest, explore_sim
+from imgnav.control.explore import ExplorePolicy
+from imgnav.errors import InputError
+from imgnav.params import Params
+
+from .options import JsonFlag, ParamsFile
+from .render import print_json
+
+SimWorld = Annotated[str | None, typer.Option("--sim", help="Explore this simulated world (built-in name or TOML).")]
+Policy = Annotated[ExplorePolicy, typer.Option("--policy", help="frontier ([S08] Alg. 1) or random ([M07]).")]
+Seed = Annotated[int, typer.Option("--seed", help="Random seed (sensor and encoder noise, random walk).")]
+MaxStops = Annotated[int | None, typer.Option("--max-stops", help="Stop after this many stops (nodes).")]
+
+
+def print_explore(report: ExploreReport) -> None:
+    """One line per run: coverage, distance, nodes, collisions and why it ended."""
+    to_target = "never" if report.metres_to_target == float("inf") else f"{report.metres_to_target:.1f} m"
+    print(f"{report.world} {report.policy}: coverage {report.coverage:.1%}, {report.travelled_m:.1f} m, "
+          f"{report.nodes} nodes, {report.edges} edges, {report.collisions} collisions, ended: {report.reason}; "
+          f"{report.target:.0%} coverage after {to_target}")  # fmt: skip
+    if report.output is not None:
+        print(f"wrote {report.output} ({report.index_note})")
+
+
+def explore_command(
+    sim: SimWorld = None,
+    policy: Policy = ExplorePolicy.FRONTIER,
+    seed: Seed = 0,
+    max_stops: MaxStops = None,
+    output: Annotated[Path | None, typer.Option("-o", "--output", help="Map file to write (HDF5).")] = None,
+    params: ParamsFile = None,
+    json: JsonFlag = False,
+) -> None:
+    """Explore autonomously, building the map on-line; report coverage (simulator ground truth)."""
+    if sim is None:
+        msg = "explore needs a robot: pass --sim WORLD (a built-in world or a world .toml)"
+        raise InputError(msg)
+    resolved = load_params(params) if params is not None else Params()
+    report = explore_sim(ExploreRequest(sim, policy, seed, max_stops, resolved, output))
+    if json:
+        print_json(report)
+    else:
+        print_explore(report)

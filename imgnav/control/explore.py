@@ -1,0 +1,289 @@
+"""Autonomous exploration over the :class:`Robot` protocol: [S08] Alg. 1 frontiers, or [M07]'s random walk.
+
+Both policies run the same loop: at every stop capture the floor views and the panorama
+(:func:`observe`), grow the map on-line (:class:`SequenceBuilder`), then choose a motion.
+
+* ``frontier`` ([S08] Alg. 1, Sect. II-B/D): drive towards the open frontier nearest the heading
+  in steps of ``capture.stop_spacing_m``, never farther than the measured range along the way
+  less the robot's radius and clearance; each step ends in a stop (a node). When the current stop
+  leads to no open frontier, plan back through the graph (:class:`Planner`, [S08] II-D weights)
+  to the nearest node with open frontiers and follow the route there (:func:`follow_route`, a
+  go-to-pose on odometry; a visual servo can be passed instead). Done when no frontier is open.
+* ``random`` ([M07] III-A): 66 % go straight 0.5 m, else turn 50 deg either way; never drive
+  into a measured obstacle (the stop's polar plot stands in for [M07]'s sensors).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from enum import StrEnum
+
+import numpy as np
+
+from imgnav.control.explore_frontier import FrontierBook, TrackedFrontier, free_distance_m, seen_range_m
+from imgnav.control.explore_stop import Observation, observe
+from imgnav.control.robot import Robot
+from imgnav.errors import ConfigError, NoRouteError
+from imgnav.graph.build import SequenceBuilder, Stop
+from imgnav.graph.model import EdgeKind, MapGraph
+from imgnav.graph.plan import Planner
+from imgnav.params import Params
+from imgnav.perception.floor import FloorModel
+from imgnav.session import Pose2D
+
+
+class ExplorePolicy(StrEnum):
+    """How the next motion is chosen."""
+
+    FRONTIER = "frontier"  # [S08] Alg. 1
+    RANDOM = "random"  # [M07] III-A
+
+
+class ExploreEnd(StrEnum):
+    """Why a run ended."""
+
+    EXPLORED = "explored"  # no open frontier anywhere
+    MAX_STOPS = "max_stops"
+    MAX_DISTANCE = "max_distance"
+
+
+@dataclass(frozen=True, slots=True)
+class ExploreStop:
+    """One stop of the run: its node and what it saw, with the distance driven so far."""
+
+    node: int
+    observation: Observation
+    travelled_m: float
+    opened: int  # frontiers it opened (0 for the random walk)
+
+
+@dataclass(frozen=True, slots=True)
+class ExploreResult:
+    """A finished exploration: the map and how it went."""
+
+    graph: MapGraph
+    stops: tuple[ExploreStop, ...]
+    travelled_m: float
+    collisions: int
+    reason: ExploreEnd
+    policy: ExplorePolicy
+
+
+@dataclass(frozen=True, slots=True)
+class RouteOutcome:
+    """What following a route did."""
+
+    reached: bool
+    bumped: bool
+    driven_m: float
+
+
+RouteFollower = Callable[[Robot, Sequence[Pose2D], Params], RouteOutcome]
+
+
+def follow_route(robot: Robot, waypoints: Sequence[Pose2D], params: Params) -> RouteOutcome:
+    """Go to each waypoint in turn on odometry alone: turn to face it, drive straight there.
+
+    The hook a visual servo ([S08] II-D) replaces. Moves are at most ``capture.stop_spacing_m``;
+    on a bump it backs off ``explore.back_off_m`` and gives up.
+
+    Args:
+        robot: the robot.
+        waypoints: odometry poses of the route's nodes after the first.
+        params: step length and back-off.
+    """
+    step, driven = params.capture.stop_spacing_m, 0.0
+    for waypoint in waypoints:
+        pose = robot.odometry()
+        dx, dy = waypoint.x_m - pose.x_m, waypoint.y_m - pose.y_m
+        distance = math.hypot(dx, dy)
+        if distance < 1e-3:
+            continue
+        robot.turn(_wrap(math.atan2(dy, dx) - pose.yaw_rad))
+        while distance > 1e-3:
+            leg = min(step, distance)
+            motion = robot.move(leg)
+            driven += leg
+            if motion.bumped:
+                robot.move(-params.explore.back_off_m)
+                return RouteOutcome(False, True, driven + params.explore.back_off_m)
+            distance -= leg
+    return RouteOutcome(True, False, driven)
+
+
+def _wrap(angle_rad: float) -> float:
+    return math.remainder(angle_rad, math.tau)
+
+
+class _Run:
+    """The state one exploration carries: map, open list, floor model, bookkeeping."""
+
+    def __init__(self, robot: Robot, params: Params, camera_height_m: float) -> None:
+        self.robot, self.params, self.camera_height_m = robot, params, camera_height_m
+        self.graph = MapGraph(builder="sequence")
+        self.builder = SequenceBuilder(self.graph, params, robot.calibration)
+        seen = seen_range_m(robot.calibration, params.capture.floor_tilt_rad, camera_height_m)
+        self.book = FrontierBook(params.explore, seen)
+        self.model: FloorModel | None = None
+        self.stops: list[ExploreStop] = []
+        self.driven: set[tuple[int, int]] = set()  # node pairs the robot drove between in a straight line
+        self.odometry_m = 0.0
+        self.collisions = 0
+
+    @property
+    def travelled_m(self) -> float:
+        true_m = getattr(self.robot, "travelled_m", None)
+        return float(true_m) if isinstance(true_m, int | float) else self.odometry_m
+
+    def stop(self, linked_from: int | None) -> ExploreStop:
+        """Capture a stop, add its node; ``linked_from``: the node it was driven to straight from."""
+        obs, self.model = observe(self.robot, self.model, self.params, self.camera_height_m)
+        self.builder.add(Stop(list(obs.panorama)))
+        node = len(self.graph.nodes) - 1
+        opened = self.book.add_stop(obs.odom, obs.polar, list(obs.frontiers))
+        if linked_from is not None and linked_from != node:
+            key = (min(linked_from, node), max(linked_from, node))
+            if key not in self.graph.edges:
+                self.builder.link(self.graph.nodes[linked_from], self.graph.nodes[node], EdgeKind.ROUTE)
+            self.driven.add(key)
+        record = ExploreStop(node, obs, self.travelled_m, opened)
+        self.stops.append(record)
+        return record
+
+    def move(self, distance_m: float) -> bool:
+        """Drive straight; on a bump back off. Returns whether it bumped."""
+        motion = self.robot.move(distance_m)
+        self.odometry_m += abs(distance_m)
+        if motion.bumped:
+            self.collisions += 1
+            self.robot.move(-self.params.explore.back_off_m)
+            self.odometry_m += self.params.explore.back_off_m
+        return motion.bumped
+
+    def limit(self) -> ExploreEnd | None:
+        e = self.params.explore
+        if len(self.stops) >= e.max_stops:
+            return ExploreEnd.MAX_STOPS
+        if self.travelled_m >= e.max_distance_m:
+            return ExploreEnd.MAX_DISTANCE
+        return None
+
+    def allowed_m(self, observation: Observation, bearing_rad: float) -> float:
+        """How far a drive along ``bearing_rad`` (the stop's frame) may go: free range less radius and clearance."""
+        e = self.params.explore
+        free = free_distance_m(observation.polar, bearing_rad, e.robot_radius_m + e.clearance_m, self.book.seen_m)
+        return free - e.robot_radius_m - e.clearance_m
+
+    def result(self, reason: ExploreEnd, policy: ExplorePolicy) -> ExploreResult:
+        return ExploreResult(self.graph, tuple(self.stops), self.travelled_m, self.collisions, reason, policy)
+
+
+def _try_frontier(run: _Run, here: ExploreStop, frontier: TrackedFrontier) -> ExploreStop | None:
+    """Turn towards ``frontier`` and drive one step at it; the new stop, or None when blocked."""
+    frontier.open = False  # [S08] Alg. 1 line 14: the destination leaves the list
+    obs = here.observation
+    bearing = run.book.bearing_to(obs.odom, frontier)
+    dist = math.hypot(frontier.target_xy[0] - obs.odom.x_m, frontier.target_xy[1] - obs.odom.y_m)
+    step = min(run.params.capture.stop_spacing_m, dist, run.allowed_m(obs, bearing))
+    if step < run.params.explore.min_move_m:
+        return None
+    run.robot.turn(bearing)
+    run.move(step)
+    return run.stop(here.node)
+
+
+def _backtrack(run: _Run, here: ExploreStop, follower: RouteFollower) -> ExploreStop | None:
+    """Plan to the nearest node with open frontiers and go there; the stop made on arrival, or None."""
+    targets = [n for n in run.book.open_nodes() if n != here.node]
+    if not targets:
+        return None
+    driven = MapGraph(run.graph.nodes, {k: e for k, e in run.graph.edges.items() if k in run.driven})
+    try:
+        route = Planner(driven, run.params.explore.route_weights).route(here.node, targets)
+    except NoRouteError:
+        for f in run.book.frontiers:  # unreachable over driven legs: give them up
+            f.open = f.open and f.node not in targets
+        return _backtrack(run, here, follower) if run.book.open_nodes() else None
+    waypoints = [run.graph.nodes[n].odom for n in route.nodes[1:]]
+    outcome = follower(run.robot, [p for p in waypoints if p is not None], run.params)
+    run.odometry_m += outcome.driven_m
+    run.collisions += int(outcome.bumped)
+    if not outcome.reached:
+        return run.stop(_nearest(run, route.nodes))
+    pending = [f for f in run.book.frontiers if f.open and f.node == route.target]
+    if pending:
+        pending[0].open = False  # the destination: on arrival it leaves the list, the new stop re-detects it
+        run.robot.turn(run.book.bearing_to(run.robot.odometry(), pending[0]))
+    return run.stop(route.target)
+
+
+def _nearest(run: _Run, nodes: Sequence[int]) -> int:
+    """The node of ``nodes`` nearest the robot's odometry pose (where a broken-off route left it)."""
+    pose = run.robot.odometry()
+    return min(nodes, key=lambda n: math.hypot(run.book.poses[n].x_m - pose.x_m, run.book.poses[n].y_m - pose.y_m))
+
+
+def _frontier_step(run: _Run, here: ExploreStop, follower: RouteFollower) -> ExploreStop | None:
+    """One decision of [S08] Alg. 1: the next stop, or None when nothing is left to explore."""
+    while candidates := run.book.open_at(here.node):
+        candidates.sort(key=lambda f: abs(run.book.bearing_to(here.observation.odom, f)))
+        moved = _try_frontier(run, here, candidates[0])
+        if moved is not None:
+            return moved
+    return _backtrack(run, here, follower)
+
+
+def _random_step(run: _Run, here: ExploreStop, rng: np.random.Generator) -> ExploreStop:
+    """[M07] III-A: straight ``straight_m`` with ``straight_probability``, else turn; never into a measured obstacle."""
+    walk = run.params.random_walk
+    go_straight = rng.random() < walk.straight_probability
+    turn_left = rng.random() < 0.5  # [M07] III-A: left or right, no preference
+    if go_straight and run.allowed_m(here.observation, 0.0) >= walk.straight_m:
+        run.move(walk.straight_m)
+        return run.stop(here.node)
+    run.robot.turn(walk.turn_rad if turn_left else -walk.turn_rad)
+    return run.stop(here.node)
+
+
+def explore(robot: Robot, params: Params | None = None, policy: ExplorePolicy = ExplorePolicy.FRONTIER, *,
+            camera_height_m: float = 0.40, rng: np.random.Generator | None = None,
+            follower: RouteFollower = follow_route) -> ExploreResult:  # fmt: skip
+    """Explore until nothing is left or a limit is hit; the map grows at every stop ([S08] Alg. 1).
+
+    Args:
+        robot: any :class:`Robot` (simulated in process, or the serial driver).
+        params: all stage parameters; ``explore`` holds the limits and safety margins.
+        policy: ``frontier`` ([S08] Alg. 1) or ``random`` ([M07] III-A).
+        camera_height_m: h, the camera centre above the floor, metres.
+        rng: the random walk's draws (default: seed 0).
+        follower: how a backtracking route is driven (default :func:`follow_route`).
+
+    Returns:
+        The map, the stops and the run's distance, collisions and end reason.
+
+    Raises:
+        ConfigError: an unknown policy.
+    """
+    p = params or Params()
+    try:
+        chosen = ExplorePolicy(policy)
+    except ValueError as err:
+        msg = f"unknown exploration policy {policy!r}; choose one of {', '.join(ExplorePolicy)}"
+        raise ConfigError(msg) from err
+    draws = rng or np.random.default_rng(0)
+    run = _Run(robot, p, camera_height_m)
+    here: ExploreStop | None = run.stop(None)
+    while here is not None:
+        if (reason := run.limit()) is not None:
+            return run.result(reason, chosen)
+        if chosen is ExplorePolicy.FRONTIER:
+            here = _frontier_step(run, here, follower)
+        else:
+            here = _random_step(run, here, draws)
+    robot.stop()
+    return run.result(ExploreEnd.EXPLORED, chosen)
+
+
+__all__ = ["ExploreEnd", "ExplorePolicy", "ExploreResult", "ExploreStop", "RouteOutcome", "explore", "follow_route"]

@@ -1,0 +1,184 @@
+"""What an exploring robot knows: each stop's polar plot and the frontiers, in odometry coordinates.
+
+[S08] Sect. II-B and Alg. 1: every stop's frontiers join one open list; the robot picks the one
+nearest its heading, and a frontier leaves the list when it has been visited. Here a frontier is
+kept as a *target point* in the odometry frame (on its median bearing, at d(theta') less the
+robot's clearance, or as far as the camera sees floor when d is "free as far as seen"), and it is
+explored once a node lies near that point, or once a later stop sees the floor around and beyond it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from imgnav.params import ExploreParams
+from imgnav.perception.frontier import Frontier, wrap_angle
+from imgnav.perception.horizon import distance_from_phi, phi_from_row
+from imgnav.session import CameraCalibration, Pose2D
+from imgnav.session.polar import PolarRange
+
+Point = tuple[float, float]
+
+
+def seen_range_m(calib: CameraCalibration, tilt_rad: float, camera_height_m: float) -> float:
+    """The farthest floor a floor view sees straight ahead: the top image edge's ray, [S08] II-B d = h cot(beta + phi).
+
+    A polar range of inf ("free as far as seen") means free up to about this distance.
+
+    Args:
+        calib: the camera's intrinsics.
+        tilt_rad: the floor view's tilt beta, radians, down positive.
+        camera_height_m: h, metres.
+
+    Returns:
+        Metres; inf when the top edge looks at or above the horizon.
+    """
+    phi = phi_from_row(-0.5, calib.cy, calib.fy)
+    return float(distance_from_phi(phi, tilt_rad, camera_height_m))
+
+
+def range_at(polar: PolarRange, bearing_rad: float) -> float:
+    """d(theta) of the plot bin nearest ``bearing_rad`` (robot frame); NaN outside the plot or unseen."""
+    n = polar.ranges_m.size
+    if n == 0:
+        return math.nan
+    step = polar.angle_increment_rad
+    index = round(((bearing_rad - polar.angle_min_rad) % (2.0 * math.pi)) / step)
+    if n * step >= 2.0 * math.pi - step / 2.0:  # a full circle: the last bin is followed by the first
+        index %= n
+    return float(polar.ranges_m[index]) if 0 <= index < n else math.nan
+
+
+def free_distance_m(polar: PolarRange, heading_rad: float, half_width_m: float, seen_m: float) -> float:
+    """How far a body ``2 half_width_m`` wide can drive along ``heading_rad`` before the plot's boundary.
+
+    Every seen bin whose boundary point lies ahead and within ``half_width_m`` of the drive's line
+    stops it at that point's distance along the line; inf ranges count as ``seen_m`` (free only as
+    far as seen). Unseen (NaN) bins are ignored.
+
+    Args:
+        polar: the stop's merged plot, robot frame.
+        heading_rad: drive direction, robot frame.
+        half_width_m: the body's radius (plus clearance), metres.
+        seen_m: the floor views' reach (:func:`seen_range_m`), metres.
+
+    Returns:
+        Metres along the heading to the first boundary point in the swept band (``seen_m`` if none).
+    """
+    ranges = np.minimum(polar.ranges_m.astype(np.float64), seen_m)
+    relative = polar.angles_rad - heading_rad
+    along, across = ranges * np.cos(relative), np.abs(ranges * np.sin(relative))
+    with np.errstate(invalid="ignore"):
+        hit = (across <= half_width_m) & (along > 0.0) & ~np.isnan(ranges)
+    return float(min(float(along[hit].min()), seen_m)) if hit.any() else seen_m
+
+
+@dataclass(slots=True)
+class TrackedFrontier:
+    """One frontier of the open list, [S08] Alg. 1 ``frontiers``.
+
+    Attributes:
+        node: the node (stop) it was detected at.
+        target_xy: the point to drive to, odometry frame, metres.
+        open: still unexplored.
+    """
+
+    node: int
+    target_xy: Point
+    open: bool = True
+
+
+@dataclass(slots=True)
+class FrontierBook:
+    """The open list of frontiers and the stops' plots, in the odometry frame.
+
+    Attributes:
+        params: clearance and the "explored" radii.
+        seen_m: the floor views' reach, metres (:func:`seen_range_m`).
+        poses: each node's odometry pose, by node id.
+        polars: each node's merged plot (robot frame at that pose).
+        frontiers: every frontier so far, open or not.
+    """
+
+    params: ExploreParams
+    seen_m: float
+    poses: list[Pose2D] = field(default_factory=list)
+    polars: list[PolarRange] = field(default_factory=list)
+    frontiers: list[TrackedFrontier] = field(default_factory=list)
+
+    def add_stop(self, pose: Pose2D, polar: PolarRange, found: list[Frontier]) -> int:
+        """Record a stop (node id = its index), close what it explores, open its new frontiers.
+
+        Returns:
+            How many new frontiers were opened.
+        """
+        self.poses.append(pose)
+        self.polars.append(polar)
+        node = len(self.poses) - 1
+        for frontier in self.frontiers:
+            if frontier.open and self.explored(frontier.target_xy, node):
+                frontier.open = False
+        opened = 0
+        for f in found:
+            target = self.target_from(pose, f)
+            if not self.explored(target, None):
+                self.frontiers.append(TrackedFrontier(node, target))
+                opened += 1
+        return opened
+
+    def target_from(self, pose: Pose2D, frontier: Frontier) -> Point:
+        """The odometry-frame point a frontier leads to (clearance short of a measured boundary)."""
+        reach = self.seen_m if math.isinf(frontier.distance_m) else frontier.distance_m - self.clearance_m
+        reach = max(reach, 0.0)
+        heading = pose.yaw_rad + frontier.bearing_rad
+        return (pose.x_m + reach * math.cos(heading), pose.y_m + reach * math.sin(heading))
+
+    @property
+    def clearance_m(self) -> float:
+        return self.params.robot_radius_m + self.params.clearance_m
+
+    def explored(self, target: Point, only: int | None) -> bool:
+        """A node lies within ``reached_radius_m`` of ``target``, or a stop (all, or just ``only``) sees past it."""
+        nodes = range(len(self.poses)) if only is None else (only,)
+        for i in nodes:
+            pose = self.poses[i]
+            dx, dy = target[0] - pose.x_m, target[1] - pose.y_m
+            dist = math.hypot(dx, dy)
+            if dist <= self.params.reached_radius_m:
+                return True
+            if dist + self.params.seen_beyond_m <= self.seen_m:
+                r = min(range_at(self.polars[i], math.atan2(dy, dx) - pose.yaw_rad), self.seen_m)
+                if r >= dist + self.params.seen_beyond_m:  # NaN (unseen) compares False
+                    return True
+        return False
+
+    def open_at(self, node: int) -> list[TrackedFrontier]:
+        """Open frontiers that ``node``'s view leads to directly: its own, and older ones it sees free."""
+        pose, polar = self.poses[node], self.polars[node]
+        out = []
+        for f in self.frontiers:
+            if not f.open:
+                continue
+            if f.node == node:
+                out.append(f)
+                continue
+            dx, dy = f.target_xy[0] - pose.x_m, f.target_xy[1] - pose.y_m
+            dist = math.hypot(dx, dy)
+            if dist <= self.seen_m and min(range_at(polar, math.atan2(dy, dx) - pose.yaw_rad), self.seen_m) >= dist:
+                out.append(f)
+        return out
+
+    def open_nodes(self) -> list[int]:
+        """Nodes with open frontiers of their own, ascending."""
+        return sorted({f.node for f in self.frontiers if f.open})
+
+    def bearing_to(self, pose: Pose2D, frontier: TrackedFrontier) -> float:
+        """The frontier target's bearing from ``pose``, robot frame, wrapped to [-pi, pi)."""
+        dx, dy = frontier.target_xy[0] - pose.x_m, frontier.target_xy[1] - pose.y_m
+        return wrap_angle(math.atan2(dy, dx) - pose.yaw_rad)
+
+
+__all__ = ["FrontierBook", "TrackedFrontier", "free_distance_m", "range_at", "seen_range_m"]

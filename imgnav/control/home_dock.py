@@ -1,0 +1,110 @@
+"""The last metres of homing: drive to a stopping point in front of the station's marker ([M07] III-C).
+
+Look-and-move again, with the marker as the landmark: sight it (``sight_marker``), put the goal
+``robot_radius + stop_gap`` along the face's outward normal from the marker centre, turn to the
+goal and drive (at most 1 m a cycle), carry the marker's estimate by odometry so the head points
+at it on the next look (tilted down as it gets near, since it sits below the camera).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from imgnav.control.home_marker import MarkerGeometry, MarkerSighting, sight_marker
+from imgnav.control.robot import Robot
+from imgnav.control.servo_geometry import wrap
+from imgnav.graph.model import RelativePose
+from imgnav.params import HomeParams
+from imgnav.session.model import Pose2D
+
+CAMERA_HEIGHT_M = 0.40  # the camera centre's height, to tilt the head at a near marker
+MAX_TILT_RAD = math.radians(50.0)
+MAX_PAN_RAD = math.radians(170.0)
+MAX_STEP_M = 1.0
+
+
+@dataclass(frozen=True, slots=True)
+class DockResult:
+    """How the marker approach ended: docked, cycles used, the last sighting, and why it stopped."""
+
+    docked: bool
+    attempts: int
+    sighting: MarkerSighting | None
+    reason: str
+
+
+def goal_from_sighting(s: MarkerSighting, standoff_m: float) -> tuple[float, float]:
+    """The stopping point, robot frame: ``standoff_m`` out along the face normal from the marker centre."""
+    return s.x_m + standoff_m * math.cos(s.normal_rad), s.y_m + standoff_m * math.sin(s.normal_rad)
+
+
+def _look(robot: Robot, marker: MarkerGeometry, hp: HomeParams, bearing: float | None, range_m: float
+          ) -> MarkerSighting | None:  # fmt: skip
+    """Sight the marker toward ``bearing`` (or scan the head's pans when unknown)."""
+    drop = CAMERA_HEIGHT_M - marker.centre_height_m
+    tilt = min(math.atan2(drop, max(range_m, 0.1)), MAX_TILT_RAD)
+    pans = ([max(-MAX_PAN_RAD, min(MAX_PAN_RAD, bearing))] if bearing is not None
+            else list(np.linspace(-MAX_PAN_RAD, MAX_PAN_RAD, hp.search_pans)))  # fmt: skip
+    for pan in sorted(pans, key=abs):
+        frame = robot.capture(float(pan), tilt)
+        seen = sight_marker(frame.image, robot.calibration, float(pan), tilt, marker, hp.station_marker_id)
+        if seen is not None:
+            return seen
+    return None
+
+
+def dock(robot: Robot, marker: MarkerGeometry, hp: HomeParams, guess_bearing_rad: float | None) -> DockResult:
+    """Drive to ``robot_radius_m + stop_gap_m`` in front of the marker; never raises for a lost marker."""
+    standoff = hp.robot_radius_m + hp.stop_gap_m
+    known: MarkerSighting | None = None
+    bearing, range_m = guess_bearing_rad, 1.5
+    misses = 0
+    for attempt in range(1, hp.approach_attempts + 1):
+        seen = _look(robot, marker, hp, bearing, range_m)
+        if seen is None and bearing is not None:
+            seen = _look(robot, marker, hp, None, range_m)  # the estimate was off: scan
+        if seen is None:
+            misses += 1
+            if known is None or misses >= 2:
+                return DockResult(False, attempt, known, "the station's marker is not in view")
+            seen = known  # drive on the odometry-carried estimate once
+        else:
+            misses = 0
+        known = seen
+        gx, gy = goal_from_sighting(seen, standoff)
+        dist = math.hypot(gx, gy)
+        if dist < hp.approach_tolerance_m:
+            _turn_to(robot, math.atan2(seen.y_m, seen.x_m))
+            return DockResult(True, attempt, seen, "")
+        before = robot.odometry()
+        _turn_to(robot, math.atan2(gy, gx))
+        robot.move(min(dist, MAX_STEP_M))
+        known = _carried(seen, RelativePose.between(before, robot.odometry()))
+        bearing, range_m = math.atan2(known.y_m, known.x_m), known.range_m
+    why = f"not at the stopping point after {hp.approach_attempts} cycles"
+    return DockResult(False, hp.approach_attempts, known, why)
+
+
+def _turn_to(robot: Robot, angle_rad: float) -> None:
+    if abs(angle_rad) > 1e-3:
+        robot.turn(wrap(angle_rad))
+
+
+def _carried(s: MarkerSighting, moved: RelativePose) -> MarkerSighting:
+    """The sighting re-expressed in the robot frame after the motion ``moved`` (old frame -> new)."""
+    tx, ty = moved.translation
+    c, si = math.cos(moved.yaw_rad), math.sin(moved.yaw_rad)
+    dx, dy = s.x_m - tx, s.y_m - ty
+    return MarkerSighting(c * dx + si * dy, -si * dx + c * dy, wrap(s.normal_rad - moved.yaw_rad))
+
+
+def robot_pose_goal(s: MarkerSighting, standoff_m: float) -> Pose2D:
+    """The stopping pose (facing the marker) in the robot frame."""
+    gx, gy = goal_from_sighting(s, standoff_m)
+    return Pose2D(gx, gy, wrap(s.normal_rad + math.pi))
+
+
+__all__ = ["DockResult", "dock", "goal_from_sighting", "robot_pose_goal"]

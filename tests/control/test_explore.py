@@ -1,0 +1,92 @@
+"""Exploration ([S08] Alg. 1 and [M07]'s random walk) over the Robot protocol, and its coverage score."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from synthetic import box_world
+
+from imgnav.control.explore import ExploreEnd, ExplorePolicy, explore
+from imgnav.control.explore_frontier import free_distance_m, range_at, seen_range_m
+from imgnav.control.robot import SimRobot
+from imgnav.errors import ConfigError, InputError
+from imgnav.evaluation.explore import FloorGrid, free_floor_grid, score_exploration, seen_cells
+from imgnav.params import Params
+from imgnav.session import CameraCalibration, Frame, GroundTruth, HeadAngles, Pose2D
+from imgnav.session.polar import PolarRange
+from imgnav.sim.world import Material, MaterialKind, Obstacle
+
+
+def _params(max_stops: int) -> Params:
+    p = Params()
+    return dataclasses.replace(p, explore=dataclasses.replace(p.explore, max_stops=max_stops))
+
+
+def test_frontier_explores_a_box_fully_without_collision() -> None:
+    world = box_world(size_m=3.0)
+    robot = SimRobot(world, start=Pose2D(0.8, 1.5, 0.0), seed=0)
+    result = explore(robot, _params(60), ExplorePolicy.FRONTIER, camera_height_m=robot.camera_height_m)
+    assert result.reason is ExploreEnd.EXPLORED
+    assert result.collisions == 0 and robot.collisions == 0
+    assert len(result.graph.nodes) == len(result.stops) >= 2
+    score = score_exploration(result, world, robot.camera_height_m)
+    assert score.coverage >= 0.9
+
+
+def test_random_walk_runs_to_its_stop_limit() -> None:
+    robot = SimRobot(box_world(size_m=3.0), start=Pose2D(1.5, 1.5, 0.0), seed=1)
+    result = explore(robot, _params(5), ExplorePolicy.RANDOM, rng=np.random.default_rng(3))
+    assert result.reason is ExploreEnd.MAX_STOPS
+    assert len(result.stops) == len(result.graph.nodes) == 5
+    assert result.collisions == 0
+    assert result.policy is ExplorePolicy.RANDOM
+
+
+def test_unknown_policy_is_a_config_error() -> None:
+    robot = SimRobot(box_world(size_m=3.0), start=Pose2D(1.5, 1.5, 0.0))
+    with pytest.raises(ConfigError, match="policy"):
+        explore(robot, _params(1), "spiral")  # type: ignore[arg-type]
+
+
+def test_free_floor_grid_removes_obstacles() -> None:
+    block = Obstacle(
+        "block", ((1.0, 1.0), (2.0, 1.0), (2.0, 2.0), (1.0, 2.0)), 0.5, Material(MaterialKind.METAL, (0.5,) * 3)
+    )
+    grid = free_floor_grid(box_world(block, size_m=4.0), cell_m=0.1)
+    assert grid.area_m2 == pytest.approx(16.0 - 1.0, abs=1e-6)
+    with pytest.raises(InputError):
+        free_floor_grid(box_world(walls=False))
+    with pytest.raises(InputError):
+        free_floor_grid(box_world(), cell_m=0.0)
+
+
+def test_seen_cells_hand_made_view() -> None:
+    """Only the optical-axis pixel is floor: the cell at d = h cot(beta) ahead is seen, nothing else."""
+    calib = CameraCalibration.from_fov(65, 49, math.radians(50.0))
+    h, beta = 0.4, math.radians(30.0)
+    mask = np.zeros((49, 65), dtype=bool)
+    mask[round(calib.cy), round(calib.cx)] = True
+    yaw, pan = math.radians(90.0), math.radians(-90.0)  # camera heading along world +x
+    frame = Frame("f", 0, np.zeros((49, 65, 3), np.uint8), calib, HeadAngles(pan, beta), Pose2D(1.0, 2.0, yaw),
+                  GroundTruth(pose=Pose2D(1.0, 2.0, yaw), floor_mask=mask))  # fmt: skip
+    d = h / math.tan(beta)
+    centres = np.array([[1.0 + d, 2.0], [1.0 - d, 2.0], [1.0, 2.0 + d], [1.0 + d, 2.3]])
+    seen = seen_cells(FloorGrid(centres, 0.05), frame, h)
+    assert seen.tolist() == [True, False, False, False]
+
+
+def test_seen_range_and_free_distance_hand_cases() -> None:
+    calib = CameraCalibration.from_fov(320, 240, math.radians(50.0))
+    top = math.atan((-0.5 - calib.cy) / calib.fy)
+    assert seen_range_m(calib, math.radians(30.0), 0.4) == pytest.approx(0.4 / math.tan(math.radians(30.0) + top))
+    # a wall 1 m ahead across the whole plot: the perpendicular distance is 1 / cos(theta)
+    angles = np.arange(-60, 61) * math.radians(1.0)
+    polar = PolarRange(float(angles[0]), math.radians(1.0), (1.0 / np.cos(angles)).astype(np.float32), 10.0)
+    assert free_distance_m(polar, 0.0, 0.3, 2.0) == pytest.approx(1.0, abs=1e-5)
+    assert range_at(polar, 0.0) == pytest.approx(1.0)
+    assert math.isnan(range_at(polar, math.radians(90.0)))
+    free = PolarRange(-1.0, 0.01, np.full(200, np.inf, np.float32), 10.0)
+    assert free_distance_m(free, 0.0, 0.3, 2.0) == pytest.approx(2.0 * math.cos(math.asin(0.15)), abs=0.01)
