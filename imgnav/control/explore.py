@@ -22,7 +22,14 @@ from enum import StrEnum
 
 import numpy as np
 
-from imgnav.control.explore_frontier import FrontierBook, TrackedFrontier, free_distance_m, seen_range_m
+from imgnav.control.explore_frontier import (
+    FrontierBook,
+    Point,
+    TrackedFrontier,
+    contact_distance_m,
+    free_distance_m,
+    seen_range_m,
+)
 from imgnav.control.explore_stop import Observation, observe
 from imgnav.control.robot import Robot
 from imgnav.errors import ConfigError, NoRouteError
@@ -131,6 +138,7 @@ class _Run:
         self.driven: set[tuple[int, int]] = set()  # node pairs the robot drove between in a straight line
         self.odometry_m = 0.0
         self.collisions = 0
+        self.contacts: list[Point] = []  # odometry-frame points where the bump sensor fired
 
     @property
     def travelled_m(self) -> float:
@@ -158,9 +166,15 @@ class _Run:
         self.odometry_m += abs(distance_m)
         if motion.bumped:
             self.collisions += 1
+            self.felt(motion.odom, math.copysign(1.0, distance_m))
             self.robot.move(-self.params.explore.back_off_m)
             self.odometry_m += self.params.explore.back_off_m
         return motion.bumped
+
+    def felt(self, pose: Pose2D, sign: float) -> None:
+        """Remember a bump at ``pose`` (driving forwards, ``sign`` +1, or backwards, -1): the body's edge there."""
+        reach = sign * self.params.explore.robot_radius_m
+        self.contacts.append((pose.x_m + reach * math.cos(pose.yaw_rad), pose.y_m + reach * math.sin(pose.yaw_rad)))
 
     def limit(self) -> ExploreEnd | None:
         e = self.params.explore
@@ -171,10 +185,15 @@ class _Run:
         return None
 
     def allowed_m(self, observation: Observation, bearing_rad: float) -> float:
-        """How far a drive along ``bearing_rad`` (the stop's frame) may go: free range less radius and clearance."""
+        """How far a drive along ``bearing_rad`` (the stop's frame) may go: free range less radius and clearance.
+
+        The range is the plot's, cut short by any bump felt earlier in the swept band.
+        """
         e = self.params.explore
-        free = free_distance_m(observation.polar, bearing_rad, e.robot_radius_m + e.clearance_m, self.book.seen_m)
-        return free - e.robot_radius_m - e.clearance_m
+        half = e.robot_radius_m + e.clearance_m
+        free = free_distance_m(observation.polar, bearing_rad, half, self.book.seen_m)
+        felt = contact_distance_m(self.contacts, observation.odom, bearing_rad, half)
+        return min(free, felt) - half
 
     def result(self, reason: ExploreEnd, policy: ExplorePolicy) -> ExploreResult:
         return ExploreResult(self.graph, tuple(self.stops), self.travelled_m, self.collisions, reason, policy)
@@ -210,6 +229,11 @@ def _backtrack(run: _Run, here: ExploreStop, follower: RouteFollower) -> Explore
     outcome = follower(run.robot, [p for p in waypoints if p is not None], run.params)
     run.odometry_m += outcome.driven_m
     run.collisions += int(outcome.bumped)
+    if outcome.bumped:  # the follower backed off straight after the bump: the contact lies ahead of it
+        pose = run.robot.odometry()
+        ahead = run.params.explore.back_off_m
+        run.felt(Pose2D(pose.x_m + ahead * math.cos(pose.yaw_rad), pose.y_m + ahead * math.sin(pose.yaw_rad),
+                        pose.yaw_rad), 1.0)  # fmt: skip
     if not outcome.reached:
         return run.stop(_nearest(run, route.nodes))
     pending = [f for f in run.book.frontiers if f.open and f.node == route.target]

@@ -76,6 +76,28 @@ def free_distance_m(polar: PolarRange, heading_rad: float, half_width_m: float, 
     return float(min(float(along[hit].min()), seen_m)) if hit.any() else seen_m
 
 
+def contact_distance_m(contacts: list[Point], pose: Pose2D, heading_rad: float, half_width_m: float) -> float:
+    """How far along ``heading_rad`` (robot frame at ``pose``) the body drives before a felt obstacle.
+
+    ``contacts`` are odometry-frame points where the bump sensor fired; like a plot's boundary
+    point, each one ahead and within ``half_width_m`` of the drive's line stops the drive at its
+    distance along the line. The bump sensor stands in where the floor views were wrong (an
+    obstacle segmented as floor) or blind (too close to see).
+
+    Returns:
+        Metres along the heading to the nearest such point; inf if none.
+    """
+    best = math.inf
+    direction = pose.yaw_rad + heading_rad
+    cos_h, sin_h = math.cos(direction), math.sin(direction)
+    for x, y in contacts:
+        dx, dy = x - pose.x_m, y - pose.y_m
+        along, across = dx * cos_h + dy * sin_h, abs(-dx * sin_h + dy * cos_h)
+        if along > 0.0 and across <= half_width_m:
+            best = min(best, along)
+    return best
+
+
 @dataclass(slots=True)
 class TrackedFrontier:
     """One frontier of the open list, [S08] Alg. 1 ``frontiers``.
@@ -181,4 +203,4 @@ class FrontierBook:
         return wrap_angle(math.atan2(dy, dx) - pose.yaw_rad)
 
 
-__all__ = ["FrontierBook", "TrackedFrontier", "free_distance_m", "range_at", "seen_range_m"]
+__all__ = ["FrontierBook", "TrackedFrontier", "contact_distance_m", "free_distance_m", "range_at", "seen_range_m"]
