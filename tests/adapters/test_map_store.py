@@ -12,7 +12,7 @@ import pytest
 from graph_fixtures import assert_graphs_equal, descriptor_digest, synthetic_graph
 
 from imgnav import __version__
-from imgnav.adapters import map_store
+from imgnav.adapters import map_schema, map_store
 from imgnav.adapters.map_store import FeatureCompression, load_map, map_info, save_map
 from imgnav.errors import MappingError
 from imgnav.graph.model import Features, MapGraph, Node, NodeFlag, View
@@ -103,7 +103,7 @@ def test_old_map_survives_a_failed_write(small_map: tuple[MapGraph, Path], monke
     def explode(*_args: object) -> None:
         raise RuntimeError("disk on fire")
 
-    monkeypatch.setattr(map_store, "_write_edges", explode)
+    monkeypatch.setattr(map_schema, "_write_edges", explode)
     with pytest.raises(RuntimeError, match="disk on fire"):
         save_map(synthetic_graph(3, 1, 10, seed=9), path)
     assert path.read_bytes() == before
