@@ -19,8 +19,9 @@ import networkx as nx
 from imgnav import __version__
 from imgnav.adapters.mcap import SessionWriter
 from imgnav.errors import InputError, MappingError
-from imgnav.graph.draw import graph_stats, layout_nodes, to_networkx
+from imgnav.graph.layout import layout_nodes
 from imgnav.graph.model import Edge, EdgeKind, MapGraph, Node, NodeFlag
+from imgnav.graph.summary import graph_stats, to_networkx
 
 GRAPH_TOPIC = "/imgnav/graph"
 GRAPH_FRAME = "map"

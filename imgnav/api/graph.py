@@ -19,8 +19,11 @@ from imgnav.adapters.map_store import load_map, save_map
 from imgnav.adapters.mcap import open_session
 from imgnav.errors import CalibrationError, LocalisationError, MappingError
 from imgnav.graph.build import BUILDERS, BuildEvent, Stop, StopAssembler
-from imgnav.graph.draw import draw_growth, draw_map, draw_node, graph_stats, growth_curve
+from imgnav.graph.chart import draw_growth
+from imgnav.graph.draw import draw_map
 from imgnav.graph.model import MapGraph, NodeFlag
+from imgnav.graph.panorama import draw_node
+from imgnav.graph.summary import graph_stats, growth_curve
 from imgnav.localise.index import RetrievalIndex, train_index
 from imgnav.params import Params
 from imgnav.session import CameraCalibration, Frame

@@ -19,7 +19,7 @@ from imgnav.errors import InputError, LocalisationError, MappingError
 from imgnav.graph.draw import draw_map
 from imgnav.graph.model import Features, MapGraph
 from imgnav.graph.plan import Planner, Route, station_nodes
-from imgnav.localise.draw import decode_view, draw_match
+from imgnav.localise.draw import draw_match, stored_image
 from imgnav.localise.localiser import Candidate, Localisation, Localiser, verified_score
 from imgnav.localise.sequence import hmm_nodes
 from imgnav.params import Params
@@ -311,7 +311,7 @@ def _pictures(graph: MapGraph, queries: list[_Query], out: Path, params: Params)
         if r is None or r.best is None:
             continue
         view = graph.nodes[r.best.node].views[r.best.view]
-        stored = decode_view(view)
+        stored = stored_image(view)
         _m, _s, pairs = verified_score(q.features, view.features, params)
         label = f"{q.item.frame.frame_id} -> node {r.best.node} ({view.frame_id}): {r.best.score} verified" + (
             "" if r.localised else " - not localised")

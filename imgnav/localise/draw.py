@@ -7,16 +7,17 @@ import numpy as np
 from numpy.typing import NDArray
 
 from imgnav.graph.model import Features, View
+from imgnav.graph.panorama import decode_view
 
 U8 = NDArray[np.uint8]
 MATCH = (60, 220, 60)
 TEXT = (255, 255, 255)
 
 
-def decode_view(view: View) -> U8:
+def stored_image(view: View) -> U8:
     """A stored view's image (grey placeholder when its JPEG does not decode)."""
-    image = cv2.imdecode(np.frombuffer(view.jpeg, np.uint8), cv2.IMREAD_COLOR) if view.jpeg else None
-    return np.asarray(image, np.uint8) if image is not None else np.full((120, 160, 3), 128, np.uint8)
+    image = decode_view(view)
+    return image if image is not None else np.full((120, 160, 3), 128, np.uint8)
 
 
 def draw_match(query: U8, stored: U8, qf: Features, sf: Features, pairs: NDArray[np.int64], label: str,
@@ -39,4 +40,4 @@ def draw_match(query: U8, stored: U8, qf: Features, sf: Features, pairs: NDArray
     return canvas
 
 
-__all__ = ["decode_view", "draw_match"]
+__all__ = ["draw_match", "stored_image"]

@@ -16,8 +16,8 @@ from rosbags.typesys import Stores, get_typestore
 
 from imgnav.adapters.graph_export import GRAPH_TOPIC, export_graphml, export_json, export_mcap
 from imgnav.errors import InputError
-from imgnav.graph.draw import graph_stats, to_networkx
 from imgnav.graph.model import MapGraph
+from imgnav.graph.summary import graph_stats, to_networkx
 
 
 def test_graphml_round_trip(tmp_path: Path) -> None:

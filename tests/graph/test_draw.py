@@ -9,17 +9,12 @@ import pytest
 from graph.graph_builders import SECOND_NS, T0_NS, make_node, square_graph
 
 from imgnav.errors import MappingError, ShapeError
-from imgnav.graph.draw import (
-    STATION,
-    draw_growth,
-    draw_map,
-    draw_node,
-    graph_stats,
-    growth_curve,
-    layout_nodes,
-    to_networkx,
-)
+from imgnav.graph.chart import draw_growth
+from imgnav.graph.draw import STATION, draw_map
+from imgnav.graph.layout import layout_nodes
 from imgnav.graph.model import Edge, EdgeKind, MapGraph, NodeFlag, PoseSource, RelativePose
+from imgnav.graph.panorama import draw_node
+from imgnav.graph.summary import graph_stats, growth_curve, to_networkx
 from imgnav.session.model import Pose2D
 
 
