@@ -88,6 +88,7 @@ class RouteOutcome:
 
 
 RouteFollower = Callable[[Robot, Sequence[Pose2D], Params], RouteOutcome]
+OnStop = Callable[[ExploreStop, int], None]  # each stop as it is made, with the frontiers still open
 
 
 def follow_route(robot: Robot, waypoints: Sequence[Pose2D], params: Params) -> RouteOutcome:
@@ -273,7 +274,7 @@ def _random_step(run: _Run, here: ExploreStop, rng: np.random.Generator) -> Expl
 
 def explore(robot: Robot, params: Params | None = None, policy: ExplorePolicy = ExplorePolicy.FRONTIER, *,
             camera_height_m: float = 0.40, rng: np.random.Generator | None = None,
-            follower: RouteFollower = follow_route) -> ExploreResult:  # fmt: skip
+            follower: RouteFollower = follow_route, on_stop: OnStop | None = None) -> ExploreResult:  # fmt: skip
     """Explore until nothing is left or a limit is hit; the map grows at every stop ([S08] Alg. 1).
 
     Args:
@@ -283,6 +284,7 @@ def explore(robot: Robot, params: Params | None = None, policy: ExplorePolicy = 
         camera_height_m: h, the camera centre above the floor, metres.
         rng: the random walk's draws (default: seed 0).
         follower: how a backtracking route is driven (default :func:`follow_route`).
+        on_stop: called after every stop with it and the number of frontiers still open (a live panel).
 
     Returns:
         The map, the stops and the run's distance, collisions and end reason.
@@ -300,6 +302,8 @@ def explore(robot: Robot, params: Params | None = None, policy: ExplorePolicy = 
     run = _Run(robot, p, camera_height_m)
     here: ExploreStop | None = run.stop(None)
     while here is not None:
+        if on_stop is not None:
+            on_stop(here, sum(f.open for f in run.book.frontiers))
         if (reason := run.limit()) is not None:
             return run.result(reason, chosen)
         if chosen is ExplorePolicy.FRONTIER:
@@ -310,4 +314,4 @@ def explore(robot: Robot, params: Params | None = None, policy: ExplorePolicy = 
     return run.result(ExploreEnd.EXPLORED, chosen)
 
 
-__all__ = ["ExploreEnd", "ExplorePolicy", "ExploreResult", "ExploreStop", "RouteOutcome", "explore", "follow_route"]
+__all__ = ["ExploreEnd", "ExplorePolicy", "ExploreResult", "ExploreStop", "OnStop", "RouteOutcome", "explore", "follow_route"]
