@@ -314,4 +314,5 @@ def explore(robot: Robot, params: Params | None = None, policy: ExplorePolicy = 
     return run.result(ExploreEnd.EXPLORED, chosen)
 
 
-__all__ = ["ExploreEnd", "ExplorePolicy", "ExploreResult", "ExploreStop", "OnStop", "RouteOutcome", "explore", "follow_route"]
+__all__ = ["ExploreEnd", "ExplorePolicy", "ExploreResult", "ExploreStop", "OnStop", "RouteOutcome", "explore",
+           "follow_route"]
