@@ -27,11 +27,11 @@ app = typer.Typer(help="Simulated pan-tilt robot in indoor worlds, with ground t
 WorldArg = Annotated[str, typer.Argument(help="A built-in world (see 'imgnav sim worlds') or a world .toml file.")]
 
 
-def _pose(text: str) -> Pose2D:
+def _pose(text: str, flag: str = "--pose") -> Pose2D:
     try:
         x, y, yaw = (float(v) for v in text.split(","))
     except ValueError:
-        msg = f"--pose must be X,Y,YAW_DEG (metres, metres, degrees), got '{text}'"
+        msg = f"{flag} must be X,Y,YAW_DEG (metres, metres, degrees), got '{text}'"
         raise ConfigError(msg) from None
     return Pose2D(x, y, math.radians(yaw))
 
@@ -120,11 +120,17 @@ def serve_command(
         Path | None, typer.Option("--port-link", help="Also make this symlink to the robot's pty.")
     ] = None,
     http_port: Annotated[int, typer.Option("--http-port", help="Camera stream port on 127.0.0.1 (0: any).")] = 0,
+    start: Annotated[str | None, typer.Option("--start", help="Start pose X,Y,YAW (m, m, deg; default: the world's).",
+                                              show_default=False)] = None,
+    camera_fails_after: Annotated[int | None, typer.Option(
+        "--camera-fails-after", min=1, help="Fault test: cut the camera stream for good after N frames.")] = None,
 ) -> None:
     """Serve the simulated robot as a serial device (pty) and its camera as an MJPEG stream, until Ctrl-C.
 
     Prints 'robot: /dev/pts/N' and 'camera: http://127.0.0.1:PORT/stream.mjpg'. The robot speaks
-    the line protocol in the README ('Robot line protocol'); '$STATUS' reports its state.
+    the line protocol in the README ('Robot line protocol'); '$STATUS' reports its state. On
+    stderr: a line for every $STOP executed and for a cut camera stream; on exit, the counts and
+    the simulator's ground truth ('truth: x X y Y yaw DEG', the gap to the station when it has one).
     """
     stop = threading.Event()
     for signum in (signal.SIGINT, signal.SIGTERM):
@@ -134,6 +140,17 @@ def serve_command(
         print(f"robot: {addresses.robot}", flush=True)
         print(f"camera: {addresses.camera}", flush=True)
 
-    report = serve_sim(ServeRequest(world, seed, http_port, port_link=port_link), stop, ready)
+    def event(line: str) -> None:
+        print(line, file=sys.stderr, flush=True)
+
+    request = ServeRequest(world, seed, http_port, port_link=port_link,
+                           start=_pose(start, "--start") if start is not None else None,
+                           camera_fails_after=camera_fails_after)  # fmt: skip
+    report = serve_sim(request, stop, ready, event)
     print(f"stopped: {report.commands} commands, {report.rejected} rejected lines, "
-          f"{report.watchdog_stops} watchdog stops, {report.travelled_m:.2f} m travelled", file=sys.stderr)  # fmt: skip
+          f"{report.watchdog_stops} watchdog stops, {report.stops} stop commands, "
+          f"{report.travelled_m:.2f} m travelled", file=sys.stderr)  # fmt: skip
+    if report.final_pose is not None:
+        p = report.final_pose
+        gap = f"; station gap {report.station_gap_m:.3f} m" if report.station_gap_m is not None else ""
+        print(f"truth: x {p.x_m:.3f} y {p.y_m:.3f} yaw {math.degrees(p.yaw_rad):.1f}{gap}", file=sys.stderr)

@@ -31,6 +31,7 @@ class ExitCode(IntEnum):
     BAD_INPUT = 1  # an ImgnavError: the input or the request is wrong
     USAGE = 2  # bad command-line usage (typer's own code)
     PARTIAL = 3  # the job finished but data was lost or damaged
+    NOT_REACHED = 4  # drive goto / home: the robot stopped short of the goal (servo or docking gave up)
     BUG = 70  # an unexpected exception (EX_SOFTWARE)
     INTERRUPTED = 130  # Ctrl-C
 

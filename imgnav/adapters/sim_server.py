@@ -10,7 +10,8 @@
 * :class:`MjpegStream` serves ``http://127.0.0.1:PORT/stream.mjpg``: ``multipart/x-mixed-replace``
   JPEG frames of the simulated camera at the current head pose, which OpenCV's FFMPEG backend
   opens with ``cv2.VideoCapture(url)``. A frame is re-rendered only when the robot or its head
-  moved.
+  moved. ``fail_after`` cuts the stream for good after that many frames (a camera lost mid-run,
+  for fault tests): open connections are closed and new ones refused.
 
 All calls into the server go through one lock, since the stream renders from its own threads.
 """
@@ -31,7 +32,7 @@ import cv2
 
 from imgnav.adapters.robot_protocol import MAX_LINE_BYTES, ProtocolError, encode_reply, parse_command
 from imgnav.adapters.robot_protocol import rejected_from_error as _rejected
-from imgnav.control.robot_messages import ErrorCode, Rejected, Reply
+from imgnav.control.robot_messages import ErrorCode, Rejected, Reply, StopNow
 from imgnav.control.robot_server import RobotServer
 from imgnav.errors import ConfigError, LinkError
 
@@ -54,10 +55,13 @@ class RobotPty:
 class LockedServer:
     """A :class:`RobotServer` behind a lock, with the line I/O the pty loop needs."""
 
-    def __init__(self, server: RobotServer, clock: Callable[[], float] = time.monotonic) -> None:
+    def __init__(self, server: RobotServer, clock: Callable[[], float] = time.monotonic,
+                 on_event: Callable[[str], None] | None = None) -> None:  # fmt: skip
         self.server = server
         self.clock = clock
+        self.on_event = on_event  # told of every $STOP executed (a log line for the operator)
         self.lock = threading.Lock()
+        self.stops = 0  # $STOP commands executed
         self._jpeg: tuple[int, bytes] | None = None
 
     def answer(self, line: bytes) -> Reply:
@@ -68,7 +72,12 @@ class LockedServer:
                 command = parse_command(line)
             except ProtocolError as err:
                 return self.server.reject(_rejected(err), now_s)
-            return self.server.handle(command, now_s)
+            reply = self.server.handle(command, now_s)
+            if isinstance(command, StopNow):
+                self.stops += 1
+                if self.on_event is not None:
+                    self.on_event(f"stop: $STOP (seq {command.seq}) received, motors off")
+            return reply
 
     def reject(self, rejected: Rejected) -> Reply:
         with self.lock:
@@ -133,9 +142,15 @@ def _write(fd: int, data: bytes) -> None:
 class MjpegStream:
     """An MJPEG-over-HTTP server on 127.0.0.1 in a thread; :attr:`url` is what ``cv2.VideoCapture`` opens."""
 
-    def __init__(self, jpeg: Callable[[], bytes], port: int = 0, fps: float = 15.0) -> None:
+    def __init__(self, jpeg: Callable[[], bytes], port: int = 0, fps: float = 15.0, fail_after: int | None = None,
+                 on_lost: Callable[[int], None] | None = None) -> None:  # fmt: skip
+        """Serve ``jpeg()`` frames at ``fps``; after ``fail_after`` frames (all clients together) cut the stream.
+
+        ``on_lost`` is called once, with the number of frames sent, when the stream is cut.
+        """
         self._stop = threading.Event()
-        handler = _handler_for(jpeg, 1.0 / fps, self._stop)
+        budget = _FrameBudget(fail_after, on_lost)
+        handler = _handler_for(jpeg, 1.0 / fps, self._stop, budget)
         self._http = ThreadingHTTPServer(("127.0.0.1", port), handler)
         self.url = f"http://127.0.0.1:{self._http.server_address[1]}/stream.mjpg"
         self._thread = threading.Thread(target=self._http.serve_forever, kwargs={"poll_interval": 0.05},
@@ -150,7 +165,30 @@ class MjpegStream:
         self._thread.join()
 
 
-def _handler_for(jpeg: Callable[[], bytes], period_s: float, stop: threading.Event) -> type[BaseHTTPRequestHandler]:
+class _FrameBudget:
+    """Counts the frames sent; once ``limit`` are out, the stream is cut (``on_lost`` told once)."""
+
+    def __init__(self, limit: int | None, on_lost: Callable[[int], None] | None) -> None:
+        self.limit, self.on_lost = limit, on_lost
+        self.sent = 0
+        self.cut = False
+        self._lock = threading.Lock()
+
+    def take(self) -> bool:
+        """Whether one more frame may be sent (counting it)."""
+        with self._lock:
+            if self.limit is not None and self.sent >= self.limit:
+                if not self.cut:
+                    self.cut = True
+                    if self.on_lost is not None:
+                        self.on_lost(self.sent)
+                return False
+            self.sent += 1
+            return True
+
+
+def _handler_for(jpeg: Callable[[], bytes], period_s: float, stop: threading.Event, budget: _FrameBudget
+                 ) -> type[BaseHTTPRequestHandler]:  # fmt: skip
     class _Handler(BaseHTTPRequestHandler):
         timeout = 5.0  # a client that stops reading cannot hold the server's shutdown forever
 
@@ -158,12 +196,15 @@ def _handler_for(jpeg: Callable[[], bytes], period_s: float, stop: threading.Eve
             if self.path.split("?")[0] != "/stream.mjpg":
                 self.send_error(404, "the camera stream is /stream.mjpg")
                 return
+            if budget.cut:
+                self.send_error(503, "the camera stream was cut (--camera-fails-after)")
+                return
             self.send_response(200)
             self.send_header("Content-Type", "multipart/x-mixed-replace; boundary=frame")
             self.send_header("Cache-Control", "no-cache")
             self.end_headers()
             with contextlib.suppress(OSError):  # the client went away (broken pipe, reset, timeout)
-                while not stop.is_set():
+                while not stop.is_set() and budget.take():
                     data = jpeg()
                     head = f"--frame\r\nContent-Type: image/jpeg\r\nContent-Length: {len(data)}\r\n\r\n"
                     self.wfile.write(head.encode("ascii") + data + b"\r\n")

@@ -5,85 +5,42 @@ The robot is the thin serial driver (``imgnav.adapters.serial_robot``) with a ca
 (``--record``), so ``segment``, ``horizons``, ``graph build`` and ``localise`` can re-process the
 run. The driver stops the robot on exit, Ctrl-C and errors; the recording is finalised whatever
 ends the run, so what was recorded stays readable.
+
+One function per action: :func:`drive_explore` ([S08] Alg. 1, writes a map),
+:func:`drive_goto` ([S08] II-D servoing to a node or an image's node) and :func:`drive_home`
+([M07] III-C homing; saves the map with its learned edge weights, atomically). :func:`drive`
+dispatches on ``request.action``.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from imgnav import __version__
 from imgnav.adapters.camera_source import CameraSource
-from imgnav.adapters.map_store import save_map
+from imgnav.adapters.map_store import load_index, load_map, save_map
 from imgnav.adapters.recording_robot import RecordingRobot
 from imgnav.adapters.serial_robot import SerialRobot
+from imgnav.api.drive_route import RouteRun, goal_node, goto, home_run, marker_geometry
+from imgnav.api.drive_status import DriveStatus, OnStatus, Watched
 from imgnav.api.graph import params_json
-from imgnav.control.explore import ExplorePolicy, explore
-from imgnav.control.robot import Motion, Robot
-from imgnav.errors import ConfigError, LocalisationError
+from imgnav.control.explore import ExplorePolicy, ExploreStop, explore
+from imgnav.control.robot import Robot
+from imgnav.errors import ConfigError, LocalisationError, MappingError
+from imgnav.graph.model import MapGraph
+from imgnav.graph.plan import station_nodes
 from imgnav.localise.index import RetrievalIndex, train_index
+from imgnav.localise.localiser import Localiser
 from imgnav.params import Params
-from imgnav.session import CameraCalibration, Frame, Pose2D, RobotProfile
+from imgnav.session import CameraCalibration, RobotProfile
 
-
-@dataclass(frozen=True, slots=True)
-class DriveStatus:
-    """What the live panel shows."""
-
-    action: str
-    odom: Pose2D
-    frames: int
-    motions: int
-    elapsed_s: float
-
-
-OnStatus = Callable[[DriveStatus], None]
-
-
-class _Watched:
-    """Reports every capture and motion to the status callback."""
-
-    def __init__(self, robot: Robot, on_status: OnStatus | None) -> None:
-        self.robot, self.on_status = robot, on_status
-        self.frames = self.motions = 0
-        self.t0 = time.monotonic()
-        self.action = "starting"
-
-    @property
-    def calibration(self) -> CameraCalibration:
-        return self.robot.calibration
-
-    def _report(self, action: str, odom: Pose2D) -> None:
-        self.action = action
-        if self.on_status is not None:
-            self.on_status(DriveStatus(action, odom, self.frames, self.motions, time.monotonic() - self.t0))
-
-    def capture(self, pan_rad: float, tilt_rad: float) -> Frame:
-        frame = self.robot.capture(pan_rad, tilt_rad)
-        self.frames += 1
-        self._report(f"capture pan {pan_rad:+.2f} tilt {tilt_rad:+.2f}", frame.odom or self.robot.odometry())
-        return frame
-
-    def move(self, distance_m: float) -> Motion:
-        self.motions += 1
-        motion = self.robot.move(distance_m)
-        self._report(f"move {distance_m:+.2f} m" + (" (bumped)" if motion.bumped else ""), motion.odom)
-        return motion
-
-    def turn(self, angle_rad: float) -> Motion:
-        self.motions += 1
-        motion = self.robot.turn(angle_rad)
-        self._report(f"turn {angle_rad:+.2f} rad", motion.odom)
-        return motion
-
-    def odometry(self) -> Pose2D:
-        return self.robot.odometry()
-
-    def stop(self) -> None:
-        self.robot.stop()
+ACTIONS = ("explore", "goto", "home")
+DEFAULT_MARKER = "aibo-arena"  # the simulator's station marker (imgnav.sim draws it)
 
 
 @dataclass(frozen=True, slots=True)
@@ -95,10 +52,12 @@ class DriveRequest:
         camera: what ``cv2.VideoCapture`` opens: a device index, a file or a URL.
         calibration: the camera's intrinsics.
         profile: the robot's geometry (camera height).
-        action: ``explore`` (``goto`` and ``home`` follow the servoing and homing loops).
-        map_path: the map to write (explore).
+        action: ``explore``, ``goto`` or ``home``.
+        map_path: explore: the map to write; goto and home: the map to drive on (home rewrites it).
         record: the MCAP file to record into.
         max_stops: a bound on the run (explore).
+        target: goto: a node id or an image of the place to go to.
+        marker: home: the station marker, ``W,H,Z`` metres or a world with a station.
     """
 
     port: str
@@ -111,10 +70,18 @@ class DriveRequest:
     max_stops: int | None = None
     policy: ExplorePolicy = ExplorePolicy.FRONTIER
     params: Params = field(default_factory=Params)
+    target: str | None = None
+    marker: str = DEFAULT_MARKER
 
 
 @dataclass(frozen=True, slots=True)
 class DriveReport:
+    """How a live run ended.
+
+    ``arrived`` is True for explore; for goto and home it says whether the goal (the station
+    node) was reached; ``docked`` is home's marker approach. ``reached`` counts waypoints reached.
+    """
+
     action: str
     stops: int
     nodes: int
@@ -125,34 +92,78 @@ class DriveReport:
     record: Path | None
     frames: int
     seconds: float
+    goal: str = ""
+    arrived: bool = True
+    docked: bool | None = None
+    route: tuple[int, ...] = ()
+    reached: int = 0
+    removed_edges: tuple[tuple[int, int], ...] = ()
 
 
-def drive(request: DriveRequest, on_status: OnStatus | None = None) -> DriveReport:
-    """Run one action live; the robot is stopped and the recording finalised however it ends.
+class _Link:
+    """The serial robot, its camera and the recorder; :attr:`record` is set once finalised."""
 
-    Raises:
-        ConfigError: an unknown action.
-        DriverError (LinkError, DriverTimeoutError): the link or the camera failed (robot stopped).
-    """
-    if request.action != "explore":
-        msg = f"drive {request.action!r} is not available yet; use 'explore' (goto and home run in the simulator)"
-        raise ConfigError(msg)
-    params = request.params
-    if request.max_stops is not None:
-        params = _with_max_stops(params, request.max_stops)
-    t0 = time.monotonic()
+    record: Path | None = None
+    robot: Watched
+
+
+@contextmanager
+def _linked(request: DriveRequest, on_status: OnStatus | None) -> Iterator[_Link]:
+    """Open the camera and the serial robot (and the recorder); stop, finalise and close however it ends."""
+    link = _Link()
     camera = CameraSource(request.camera)
     try:
         with SerialRobot(request.port, camera, request.calibration) as serial_robot:
             recorder = RecordingRobot(serial_robot, request.record) if request.record is not None else None
             try:
                 robot: Robot = recorder if recorder is not None else serial_robot
-                watched = _Watched(robot, on_status)
-                result = explore(watched, params, request.policy, camera_height_m=request.profile.camera_height_m)
+                link.robot = Watched(robot, on_status)
+                yield link
             finally:
-                record = recorder.close() if recorder is not None else None  # first: keep what was recorded
+                link.record = recorder.close() if recorder is not None else None  # first: keep what was recorded
     finally:
         camera.close()
+
+
+def drive(request: DriveRequest, on_status: OnStatus | None = None) -> DriveReport:
+    """Run one action live; the robot is stopped and the recording finalised however it ends.
+
+    Raises:
+        ConfigError: an unknown action, or a goal missing or given where none is taken.
+        MappingError: goto/home without a readable map, or home on a map without a station node.
+        LocalisationError: goto IMAGE whose image is not on the map.
+        DriverError (LinkError, DriverTimeoutError): the link or the camera failed (robot stopped).
+    """
+    actions: dict[str, Callable[[DriveRequest, OnStatus | None], DriveReport]] = {
+        "explore": drive_explore, "goto": drive_goto, "home": drive_home}  # fmt: skip
+    run = actions.get(request.action)
+    if run is None:
+        msg = f"unknown drive action {request.action!r}; choose one of {', '.join(ACTIONS)}"
+        raise ConfigError(msg)
+    if (request.target is None) == (request.action == "goto"):
+        msg = ("drive goto needs a TARGET (a node id or an image)" if request.action == "goto"
+               else f"drive {request.action} takes no TARGET (only goto does)")  # fmt: skip
+        raise ConfigError(msg)
+    return run(request, on_status)
+
+
+def drive_explore(request: DriveRequest, on_status: OnStatus | None = None) -> DriveReport:
+    """[S08] Alg. 1 live; writes the map (with its index when it is big enough for one) to ``map_path``."""
+    params = request.params
+    if request.max_stops is not None:
+        params = dataclasses.replace(params, explore=dataclasses.replace(params.explore, max_stops=request.max_stops))
+    t0 = time.monotonic()
+    with _linked(request, on_status) as link:
+        watched = link.robot
+
+        def stopped(stop: ExploreStop, frontiers_left: int) -> None:
+            watched.nodes, watched.frontiers_left = stop.node + 1, frontiers_left
+            watched.phase = f"stop {stop.node + 1}"
+            watched.report("")
+
+        watched.phase = "stop 1"
+        result = explore(watched, params, request.policy, camera_height_m=request.profile.camera_height_m,
+                         on_stop=stopped)  # fmt: skip
     map_path = None
     if request.map_path is not None:
         graph = result.graph
@@ -165,12 +176,55 @@ def drive(request: DriveRequest, on_status: OnStatus | None = None) -> DriveRepo
             index = None  # a tiny map: saved without an index; localise says so
         map_path = save_map(graph, request.map_path, tool_version=__version__, index=index)
     return DriveReport(request.action, len(result.stops), len(result.graph.nodes), result.travelled_m,
-                       result.collisions, str(result.reason), map_path, record, watched.frames,
+                       result.collisions, str(result.reason), map_path, link.record, watched.frames,
                        time.monotonic() - t0)  # fmt: skip
 
 
-def _with_max_stops(params: Params, max_stops: int) -> Params:
-    return dataclasses.replace(params, explore=dataclasses.replace(params.explore, max_stops=max_stops))
+def _open_map(request: DriveRequest) -> tuple[Path, MapGraph, RetrievalIndex, Localiser]:
+    if request.map_path is None:
+        msg = f"drive {request.action} needs --map MAP.h5 (a map from 'drive explore' or 'graph build')"
+        raise ConfigError(msg)
+    graph = load_map(request.map_path)
+    try:
+        index = load_index(request.map_path)
+    except MappingError:
+        index = train_index(graph, request.params.localise)  # a map saved without one
+    return request.map_path, graph, index, Localiser(graph, index, request.params)
 
 
-__all__ = ["DriveReport", "DriveRequest", "DriveStatus", "drive"]
+def drive_goto(request: DriveRequest, on_status: OnStatus | None = None) -> DriveReport:
+    """Servo ([S08] II-D) to ``request.target``: a node id, or the node an image localises to."""
+    t0 = time.monotonic()
+    _path, graph, _index, localiser = _open_map(request)
+    goal, goal_text = goal_node(request.target or "", graph, localiser)  # before the robot is touched
+    with _linked(request, on_status) as link:
+        link.robot.nodes = len(graph.nodes)
+        run = goto(link.robot, graph, localiser, goal, goal_text, request.params)
+    return _route_report(request, run, graph, None, link, time.monotonic() - t0)
+
+
+def drive_home(request: DriveRequest, on_status: OnStatus | None = None) -> DriveReport:
+    """Home ([M07] III-C) to the map's station nodes and dock; save the map with the updated weights."""
+    t0 = time.monotonic()
+    path, graph, index, localiser = _open_map(request)
+    if not station_nodes(graph):
+        msg = f"{path.name} has no station node; build it from a run that sees the station's marker"
+        raise MappingError(msg)
+    marker = marker_geometry(request.marker)
+    with _linked(request, on_status) as link:
+        link.robot.nodes = len(graph.nodes)
+        run = home_run(link.robot, graph, localiser, marker, request.params)
+    saved = save_map(run.graph, path, tool_version=__version__, index=index) if run.graph is not None else None
+    return _route_report(request, run, graph, saved, link, time.monotonic() - t0)
+
+
+def _route_report(request: DriveRequest, run: RouteRun, graph: MapGraph, saved: Path | None, link: _Link,
+                  seconds: float) -> DriveReport:  # fmt: skip
+    w = link.robot
+    return DriveReport(request.action, 0, len(graph.nodes), w.travelled_m, w.collisions, run.reason, saved, link.record,
+                       w.frames, seconds, run.goal, run.arrived, run.docked, run.route, run.reached,
+                       run.removed_edges)  # fmt: skip
+
+
+__all__ = ["ACTIONS", "DEFAULT_MARKER", "DriveReport", "DriveRequest", "DriveStatus", "drive", "drive_explore",
+           "drive_goto", "drive_home"]

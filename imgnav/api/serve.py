@@ -3,7 +3,9 @@
 A driver (``imgnav.adapters.serial_robot.SerialRobot``, or any program speaking the robot line
 protocol of :mod:`imgnav.adapters.robot_protocol`) opens the printed ``/dev/pts/N`` and camera
 URL exactly as it would a real robot's serial port and camera. ``$STATUS`` reports the robot's
-state (moving, speeds, rejected lines, watchdog stops).
+state (moving, speeds, rejected lines, watchdog stops); every ``$STOP`` executed and a cut camera
+stream are reported as they happen (``on_event``), and the report ends with the simulator's
+ground truth (final pose, the gap to the charging station) for tests and evaluation.
 """
 
 from __future__ import annotations
@@ -17,11 +19,21 @@ from imgnav.adapters.sim_server import LockedServer, MjpegStream, RobotPty, link
 from imgnav.adapters.world_files import load_world
 from imgnav.control.robot import SimRobot
 from imgnav.control.robot_server import RobotServer, ServerParams
+from imgnav.errors import ConfigError
+from imgnav.evaluation.home import station_gap_m
+from imgnav.session import Pose2D
+
+OnEvent = Callable[[str], None]
 
 
 @dataclass(frozen=True, slots=True)
 class ServeRequest:
-    """What to serve: a world, the simulator's seed, the HTTP port (0: any free one)."""
+    """What to serve: a world, the simulator's seed, the HTTP port (0: any free one).
+
+    Attributes:
+        start: the robot's true start pose, world frame (default: the world's ``start``).
+        camera_fails_after: cut the camera stream for good after this many frames (a fault test).
+    """
 
     world: str
     seed: int = 0
@@ -29,6 +41,8 @@ class ServeRequest:
     fps: float = 15.0
     port_link: Path | None = None  # also make this symlink to the pty
     server: ServerParams = field(default_factory=ServerParams)
+    start: Pose2D | None = None
+    camera_fails_after: int | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -47,25 +61,38 @@ class ServeReport:
     rejected: int
     watchdog_stops: int
     travelled_m: float
+    stops: int = 0  # $STOP commands executed
+    final_pose: Pose2D | None = None  # ground truth, world frame
+    station_gap_m: float | None = None  # robot centre to the station's front-face centre minus its radius
 
 
-def serve_sim(request: ServeRequest, stop: threading.Event,
-              on_ready: Callable[[ServeAddresses], None] | None = None) -> ServeReport:  # fmt: skip
+def serve_sim(request: ServeRequest, stop: threading.Event, on_ready: Callable[[ServeAddresses], None] | None = None,
+              on_event: OnEvent | None = None) -> ServeReport:  # fmt: skip
     """Serve the simulated robot until ``stop`` is set; the robot is always stopped on return.
 
     Args:
-        request: world, seed, HTTP port, frame rate, server limits.
+        request: world, seed, HTTP port, frame rate, server limits, start pose, camera fault.
         stop: set it (from a signal handler, say) to end serving.
         on_ready: called once with the addresses when both endpoints accept connections.
+        on_event: told (one line each) of every ``$STOP`` executed and of the camera stream being cut.
 
     Raises:
-        ConfigError: unknown world, or ``port_link`` cannot be made.
+        ConfigError: unknown world, ``port_link`` cannot be made, or ``camera_fails_after`` < 1.
     """
-    robot = SimRobot(load_world(request.world), seed=request.seed)
-    server = LockedServer(RobotServer(robot, request.server))
+    if request.camera_fails_after is not None and request.camera_fails_after < 1:
+        msg = f"--camera-fails-after must be at least 1 frame, got {request.camera_fails_after}"
+        raise ConfigError(msg)
+    world = load_world(request.world)
+    robot = SimRobot(world, start=request.start, seed=request.seed)
+    server = LockedServer(RobotServer(robot, request.server), on_event=on_event)
+
+    def lost(frames: int) -> None:
+        if on_event is not None:
+            on_event(f"camera: stream cut after {frames} frames (--camera-fails-after)")
+
     pty = RobotPty()
     try:
-        stream = MjpegStream(server.jpeg, request.http_port, request.fps)
+        stream = MjpegStream(server.jpeg, request.http_port, request.fps, request.camera_fails_after, lost)
         try:
             if request.port_link is not None:
                 link_path(request.port_link, pty.path)
@@ -80,7 +107,9 @@ def serve_sim(request: ServeRequest, stop: threading.Event,
         server.server.shutdown()
         pty.close()
     s = server.server
-    return ServeReport(s.executed, s.rejected, s.watchdog_stops, robot.travelled_m)
+    gap = station_gap_m(robot.true_pose, world.station, robot.params.radius_m) if world.station is not None else None
+    return ServeReport(s.executed, s.rejected, s.watchdog_stops, robot.travelled_m, server.stops, robot.true_pose,
+                       gap)  # fmt: skip
 
 
-__all__ = ["ServeAddresses", "ServeReport", "ServeRequest", "serve_sim"]
+__all__ = ["OnEvent", "ServeAddresses", "ServeReport", "ServeRequest", "serve_sim"]

@@ -116,3 +116,22 @@ def test_killed_driver_mid_vel_is_stopped_by_the_watchdog(served: tuple[str, str
         stopped_s = time.monotonic() - killed_s
     assert report.watchdog_stops == 1
     assert stopped_s < 0.5
+
+
+def test_serve_starts_where_asked_and_reports_the_truth_on_exit() -> None:
+    args = [sys.executable, "-m", "imgnav_cli.main", "sim", "serve", "aibo-arena", "--start", "2.5,2.0,90"]
+    process = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV)
+    assert process.stdout is not None
+    assert process.stdout.readline().startswith("robot: /dev/pts/")
+    process.send_signal(signal.SIGINT)
+    _, err = process.communicate(timeout=10)
+    assert process.returncode == 0, err
+    truth = err.strip().splitlines()[-1]
+    assert truth.startswith("truth: x 2.500 y 2.000 yaw 90.0; station gap "), truth
+    assert "0 stop commands" in err
+
+
+def test_serve_rejects_a_bad_start_pose() -> None:
+    r = subprocess.run([sys.executable, "-m", "imgnav_cli.main", "sim", "serve", "lab", "--start", "1,2"],
+                       capture_output=True, text=True, env=ENV, timeout=30, check=False)  # fmt: skip
+    assert r.returncode == 1 and r.stderr.startswith("error: --start must be X,Y,YAW_DEG"), r.stderr
