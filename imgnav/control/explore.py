@@ -31,14 +31,16 @@ from imgnav.control.explore_frontier import (
     seen_range_m,
 )
 from imgnav.control.explore_stop import Observation, observe
-from imgnav.control.robot import Robot
+from imgnav.control.robot import Motion, Robot
+from imgnav.control.servo import Servo
 from imgnav.errors import ConfigError, NoRouteError
 from imgnav.graph.build import SequenceBuilder, Stop
+from imgnav.graph.features import SiftExtractor
 from imgnav.graph.model import EdgeKind, MapGraph
 from imgnav.graph.plan import Planner
 from imgnav.params import Params
 from imgnav.perception.floor import FloorModel
-from imgnav.session import Pose2D
+from imgnav.session import CameraCalibration, Frame, Pose2D
 
 
 class ExplorePolicy(StrEnum):
@@ -87,23 +89,24 @@ class RouteOutcome:
     driven_m: float
 
 
-RouteFollower = Callable[[Robot, Sequence[Pose2D], Params], RouteOutcome]
+RouteFollower = Callable[[Robot, MapGraph, Sequence[int], Params], RouteOutcome]
 OnStop = Callable[[ExploreStop, int], None]  # each stop as it is made, with the frontiers still open
 
 
-def follow_route(robot: Robot, waypoints: Sequence[Pose2D], params: Params) -> RouteOutcome:
-    """Go to each waypoint in turn on odometry alone: turn to face it, drive straight there.
+def follow_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Params) -> RouteOutcome:
+    """Go to each node of ``route`` after the first in turn on odometry alone: face it, drive straight there.
 
-    The hook a visual servo ([S08] II-D) replaces. Moves are at most ``capture.stop_spacing_m``;
-    on a bump it backs off ``explore.back_off_m`` and gives up.
+    Moves are at most ``capture.stop_spacing_m``; on a bump it backs off ``explore.back_off_m`` and
+    gives up.
 
     Args:
         robot: the robot.
-        waypoints: odometry poses of the route's nodes after the first.
+        graph: the map; the route's nodes carry their odometry poses.
+        route: node ids, the robot's current node first.
         params: step length and back-off.
     """
     step, driven = params.capture.stop_spacing_m, 0.0
-    for waypoint in waypoints:
+    for waypoint in [p for p in (graph.nodes[n].odom for n in route[1:]) if p is not None]:
         pose = robot.odometry()
         dx, dy = waypoint.x_m - pose.x_m, waypoint.y_m - pose.y_m
         distance = math.hypot(dx, dy)
@@ -119,6 +122,67 @@ def follow_route(robot: Robot, waypoints: Sequence[Pose2D], params: Params) -> R
                 return RouteOutcome(False, True, driven + params.explore.back_off_m)
             distance -= leg
     return RouteOutcome(True, False, driven)
+
+
+class _Metered:
+    """A robot that adds up the distance it is asked to drive and whether it bumped."""
+
+    def __init__(self, robot: Robot) -> None:
+        self.robot, self.driven_m, self.bumped = robot, 0.0, False
+
+    @property
+    def calibration(self) -> CameraCalibration:
+        return self.robot.calibration
+
+    def capture(self, pan_rad: float, tilt_rad: float) -> Frame:
+        return self.robot.capture(pan_rad, tilt_rad)
+
+    def move(self, distance_m: float) -> Motion:
+        motion = self.robot.move(distance_m)
+        self.driven_m += abs(distance_m)
+        self.bumped |= motion.bumped
+        return motion
+
+    def turn(self, angle_rad: float) -> Motion:
+        return self.robot.turn(angle_rad)
+
+    def odometry(self) -> Pose2D:
+        return self.robot.odometry()
+
+    def stop(self) -> None:
+        self.robot.stop()
+
+
+def servo_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Params) -> RouteOutcome:
+    """[S08] II-D: look-and-move visual servoing to each node of ``route`` after the first in turn.
+
+    Each waypoint is reached by :meth:`Servo.to_node` (P3P on the map's triangulated views, the
+    pose guess carried by odometry from the node's stored odometry pose); intermediate waypoints
+    with ``servo.via_tolerance_m``, the last with ``servo.tolerance_m``. The first waypoint the
+    servo cannot reach ends the route (not reached; the caller makes a stop where the robot is).
+    """
+    metered = _Metered(robot)
+    servo = Servo(graph, SiftExtractor(params.features), params)
+    for k, node in enumerate(route[1:], start=2):
+        stored = graph.nodes[node].odom
+        if stored is None:
+            continue
+        guess = relative_pose(stored, robot.odometry())
+        tolerance = params.servo.tolerance_m if k == len(route) else params.servo.via_tolerance_m
+        result = servo.to_node(metered, node, guess, tolerance)
+        if not result.reached:
+            return RouteOutcome(False, metered.bumped, metered.driven_m)
+    return RouteOutcome(True, metered.bumped, metered.driven_m)
+
+
+def relative_pose(frame: Pose2D, pose: Pose2D) -> Pose2D:
+    """``pose`` expressed in the robot frame at ``frame`` (both odometry poses)."""
+    dx, dy = pose.x_m - frame.x_m, pose.y_m - frame.y_m
+    c, s = math.cos(frame.yaw_rad), math.sin(frame.yaw_rad)
+    return Pose2D(c * dx + s * dy, -s * dx + c * dy, _wrap(pose.yaw_rad - frame.yaw_rad))
+
+
+FOLLOWERS: dict[str, RouteFollower] = {"odometry": follow_route, "servo": servo_route}
 
 
 def _wrap(angle_rad: float) -> float:
@@ -226,8 +290,7 @@ def _backtrack(run: _Run, here: ExploreStop, follower: RouteFollower) -> Explore
         for f in run.book.frontiers:  # unreachable over driven legs: give them up
             f.open = f.open and f.node not in targets
         return _backtrack(run, here, follower) if run.book.open_nodes() else None
-    waypoints = [run.graph.nodes[n].odom for n in route.nodes[1:]]
-    outcome = follower(run.robot, [p for p in waypoints if p is not None], run.params)
+    outcome = follower(run.robot, run.graph, route.nodes, run.params)
     run.odometry_m += outcome.driven_m
     run.collisions += int(outcome.bumped)
     if outcome.bumped:  # the follower backed off straight after the bump: the contact lies ahead of it
@@ -274,7 +337,7 @@ def _random_step(run: _Run, here: ExploreStop, rng: np.random.Generator) -> Expl
 
 def explore(robot: Robot, params: Params | None = None, policy: ExplorePolicy = ExplorePolicy.FRONTIER, *,
             camera_height_m: float = 0.40, rng: np.random.Generator | None = None,
-            follower: RouteFollower = follow_route, on_stop: OnStop | None = None) -> ExploreResult:  # fmt: skip
+            follower: RouteFollower | None = None, on_stop: OnStop | None = None) -> ExploreResult:  # fmt: skip
     """Explore until nothing is left or a limit is hit; the map grows at every stop ([S08] Alg. 1).
 
     Args:
@@ -283,7 +346,7 @@ def explore(robot: Robot, params: Params | None = None, policy: ExplorePolicy = 
         policy: ``frontier`` ([S08] Alg. 1) or ``random`` ([M07] III-A).
         camera_height_m: h, the camera centre above the floor, metres.
         rng: the random walk's draws (default: seed 0).
-        follower: how a backtracking route is driven (default :func:`follow_route`).
+        follower: how a backtracking route is driven (default: ``explore.backtrack`` of :data:`FOLLOWERS`).
         on_stop: called after every stop with it and the number of frontiers still open (a live panel).
 
     Returns:
@@ -299,6 +362,11 @@ def explore(robot: Robot, params: Params | None = None, policy: ExplorePolicy = 
         msg = f"unknown exploration policy {policy!r}; choose one of {', '.join(ExplorePolicy)}"
         raise ConfigError(msg) from err
     draws = rng or np.random.default_rng(0)
+    if follower is None:
+        if p.explore.backtrack not in FOLLOWERS:
+            msg = f"unknown explore.backtrack {p.explore.backtrack!r}; choose one of {', '.join(FOLLOWERS)}"
+            raise ConfigError(msg)
+        follower = FOLLOWERS[p.explore.backtrack]
     run = _Run(robot, p, camera_height_m)
     here: ExploreStop | None = run.stop(None)
     while here is not None:
@@ -314,5 +382,5 @@ def explore(robot: Robot, params: Params | None = None, policy: ExplorePolicy = 
     return run.result(ExploreEnd.EXPLORED, chosen)
 
 
-__all__ = ["ExploreEnd", "ExplorePolicy", "ExploreResult", "ExploreStop", "OnStop", "RouteOutcome", "explore",
-           "follow_route"]
+__all__ = ["FOLLOWERS", "ExploreEnd", "ExplorePolicy", "ExploreResult", "ExploreStop", "OnStop", "RouteFollower",
+           "RouteOutcome", "explore", "follow_route", "relative_pose", "servo_route"]

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 from synthetic import box_world
 
-from imgnav.control.explore import ExploreEnd, ExplorePolicy, explore
+from imgnav.adapters.world_files import load_world
+from imgnav.control.explore import ExploreEnd, ExplorePolicy, explore, servo_route
 from imgnav.control.explore_frontier import free_distance_m, range_at, seen_range_m
 from imgnav.control.robot import SimRobot
 from imgnav.errors import ConfigError, InputError
@@ -90,3 +91,15 @@ def test_seen_range_and_free_distance_hand_cases() -> None:
     assert math.isnan(range_at(polar, math.radians(90.0)))
     free = PolarRange(-1.0, 0.01, np.full(200, np.inf, np.float32), 10.0)
     assert free_distance_m(free, 0.0, 0.3, 2.0) == pytest.approx(2.0 * math.cos(math.asin(0.15)), abs=0.01)
+
+
+def test_servo_route_returns_to_the_first_node_by_look_and_move() -> None:
+    robot = SimRobot(load_world("lab"), seed=0)  # textured: the plain box world gives P3P too few points
+    result = explore(robot, _params(3), ExplorePolicy.FRONTIER, camera_height_m=robot.camera_height_m)
+    assert len(result.graph.nodes) == 3
+    first = result.stops[0].observation.panorama[0].truth
+    assert first is not None and first.pose is not None
+    outcome = servo_route(robot, result.graph, [2, 1, 0], result_params := _params(3))
+    assert outcome.reached and not outcome.bumped and outcome.driven_m > 0.3
+    end = robot.true_pose
+    assert math.hypot(end.x_m - first.pose.x_m, end.y_m - first.pose.y_m) <= result_params.servo.tolerance_m + 0.1
