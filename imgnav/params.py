@@ -255,6 +255,7 @@ class ExploreParams:
 
 @dataclass(frozen=True, slots=True)
 class Params:
+    backtrack: str = "odometry"  # how a backtracking route is driven: "odometry" (go-to-pose) or "servo" ([S08] II-D)
     """All stage parameters."""
 
     random_walk: RandomWalkParams = field(default_factory=RandomWalkParams)
