@@ -39,21 +39,21 @@ test: lint typecheck contracts pytest
 sample-runs: $(STAMP)
 	$(BIN)/python sample_runs/make_sample_runs.py
 
+# the main job end to end on the sample runs (about 2-3 minutes on 2 cores): map lab-teach, localise
+# lab-query on it, plan between the two nodes farthest apart (19 and 41 of that map), explore the
+# simulated lab, then one HTML report of it all: out/demo/index.html (it also shows what the earlier
+# demo steps printed: segmentation, horizons, their scores and the relative-pose scores)
+DEMO := out/demo
 demo: $(STAMP)
+	mkdir -p $(DEMO)
 	$(BIN)/imgnav sim worlds
 	$(BIN)/imgnav session info $(SAMPLE)
-	mkdir -p out
-	$(BIN)/imgnav sim map lab --run $(SAMPLE) -o out/lab-teach-map.png
-	$(BIN)/imgnav sim render lab --pose 1.5,1.5,20 -o out/lab-view.png --mask out/lab-view-floor.png
-	$(BIN)/imgnav segment $(SAMPLE) --floor-views -o out/lab-teach
-	$(BIN)/imgnav horizons $(SAMPLE) -o out/lab-teach --mcap out/lab-teach-results.mcap
-	$(BIN)/imgnav eval segment $(SAMPLE)
-	$(BIN)/imgnav eval horizons $(SAMPLE)
-	$(BIN)/imgnav graph build $(SAMPLE) -o out/lab-teach.h5
-	$(BIN)/imgnav graph inspect out/lab-teach.h5 --png out/lab-teach-graph.png
-	$(BIN)/imgnav eval relpose out/lab-teach.h5 --truth $(SAMPLE)
-	$(BIN)/imgnav eval localise out/lab-teach.h5 sample_runs/lab-query.mcap --sequence
-	$(BIN)/imgnav plan out/lab-teach.h5 --from 0 --to 22 --png out/lab-teach-route.png
+	$(BIN)/imgnav graph build $(SAMPLE) -o $(DEMO)/lab-teach.h5
+	$(BIN)/imgnav eval localise $(DEMO)/lab-teach.h5 sample_runs/lab-query.mcap --sequence
+	$(BIN)/imgnav plan $(DEMO)/lab-teach.h5 --from 19 --to 41 --png $(DEMO)/lab-teach-route.png
+	$(BIN)/imgnav explore --sim lab --max-stops 30 -o $(DEMO)/explore.h5
+	$(BIN)/imgnav report $(SAMPLE) $(DEMO)/lab-teach.h5 sample_runs/lab-query.mcap $(DEMO)/explore.h5 -o $(DEMO)
+	@echo "report: $(DEMO)/index.html"
 
 pictures: $(STAMP)
 	$(BIN)/python docs/make_pictures.py

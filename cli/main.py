@@ -22,6 +22,7 @@ from .graph import app as graph_app
 from .localise import localise_command, plan_command
 from .perception import horizons_command, segment_command
 from .render import err, print_problem
+from .report import report_command
 from .session import app as session_app
 from .sim import app as sim_app
 
@@ -42,6 +43,7 @@ app.command("localise")(localise_command)
 app.command("plan")(plan_command)
 app.command("drive")(drive_command)
 app.command("explore")(explore_command)
+app.command("report")(report_command)
 
 
 def _version(value: bool) -> None:
