@@ -217,6 +217,8 @@ class ServoParams:
     fallback_step_m: float = 0.25  # essential-matrix fallback: direction only, drive this far
     candidate_views: int = 5  # waypoint views tried per look (best triangulated first)
     fused_views: int = 3  # a look takes the median pose of this many views' PnP poses
+    max_bumps: int = 1  # bumps (the drive stopped by contact) before the servo ends blocked
+    back_off_m: float = 0.10  # after a bump, reverse this far (as ExploreParams.back_off_m)
 
 
 @dataclass(frozen=True, slots=True)
@@ -232,6 +234,8 @@ class HomeParams:
     approach_tolerance_m: float = 0.06  # the approach point is reached this near
     approach_attempts: int = 8  # marker look-and-move cycles
     search_pans: int = 9  # pans scanned (over the head's range) when the marker is not in view
+    max_replans: int = 3  # plans after the first one (each after a failed or blocked servo)
+    rejoin_nodes: int = 3  # a blocked waypoint's neighbours tried (nearest first) to rejoin the map
 
 
 @dataclass(frozen=True, slots=True)
@@ -251,11 +255,12 @@ class ExploreParams:
     min_move_m: float = 0.10  # a drive towards a frontier shorter than this: the frontier is blocked
     back_off_m: float = 0.10  # after a bump, reverse this far
     route_weights: str = "s08"  # [S08] II-D: backtrack over the travel-time weights
+    look_ahead: bool = False  # after turning to a frontier, a floor view straight ahead re-checks the free range
+    backtrack: str = "odometry"  # how a backtracking route is driven: "odometry" (go-to-pose) or "servo" ([S08] II-D)
 
 
 @dataclass(frozen=True, slots=True)
 class Params:
-    backtrack: str = "odometry"  # how a backtracking route is driven: "odometry" (go-to-pose) or "servo" ([S08] II-D)
     """All stage parameters."""
 
     random_walk: RandomWalkParams = field(default_factory=RandomWalkParams)

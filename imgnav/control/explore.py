@@ -19,6 +19,7 @@ import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from enum import StrEnum
+from itertools import pairwise
 
 import numpy as np
 
@@ -39,8 +40,9 @@ from imgnav.graph.features import SiftExtractor
 from imgnav.graph.model import EdgeKind, MapGraph
 from imgnav.graph.plan import Planner
 from imgnav.params import Params
-from imgnav.perception.floor import FloorModel
-from imgnav.session import CameraCalibration, Frame, Pose2D
+from imgnav.perception.floor import FloorModel, segment_floor
+from imgnav.perception.horizon import polar_from_mask
+from imgnav.session import CameraCalibration, Frame, HeadAngles, Pose2D
 
 
 class ExplorePolicy(StrEnum):
@@ -87,6 +89,7 @@ class RouteOutcome:
     reached: bool
     bumped: bool
     driven_m: float
+    failed_leg: tuple[int, int] | None = None  # the (from, to) nodes of the leg it gave up on
 
 
 RouteFollower = Callable[[Robot, MapGraph, Sequence[int], Params], RouteOutcome]
@@ -106,7 +109,10 @@ def follow_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Pa
         params: step length and back-off.
     """
     step, driven = params.capture.stop_spacing_m, 0.0
-    for waypoint in [p for p in (graph.nodes[n].odom for n in route[1:]) if p is not None]:
+    for start, node in pairwise(route):
+        waypoint = graph.nodes[node].odom
+        if waypoint is None:
+            continue
         pose = robot.odometry()
         dx, dy = waypoint.x_m - pose.x_m, waypoint.y_m - pose.y_m
         distance = math.hypot(dx, dy)
@@ -119,7 +125,7 @@ def follow_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Pa
             driven += leg
             if motion.bumped:
                 robot.move(-params.explore.back_off_m)
-                return RouteOutcome(False, True, driven + params.explore.back_off_m)
+                return RouteOutcome(False, True, driven + params.explore.back_off_m, (start, node))
             distance -= leg
     return RouteOutcome(True, False, driven)
 
@@ -163,7 +169,7 @@ def servo_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Par
     """
     metered = _Metered(robot)
     servo = Servo(graph, SiftExtractor(params.features), params)
-    for k, node in enumerate(route[1:], start=2):
+    for k, (start, node) in enumerate(pairwise(route), start=2):
         stored = graph.nodes[node].odom
         if stored is None:
             continue
@@ -171,7 +177,7 @@ def servo_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Par
         tolerance = params.servo.tolerance_m if k == len(route) else params.servo.via_tolerance_m
         result = servo.to_node(metered, node, guess, tolerance)
         if not result.reached:
-            return RouteOutcome(False, metered.bumped, metered.driven_m)
+            return RouteOutcome(False, metered.bumped, metered.driven_m, (start, node))
     return RouteOutcome(True, metered.bumped, metered.driven_m)
 
 
@@ -260,6 +266,23 @@ class _Run:
         felt = contact_distance_m(self.contacts, observation.odom, bearing_rad, half)
         return min(free, felt) - half
 
+    def look_ahead(self) -> float:
+        """Look straight along the drive (a floor view at pan 0) and return how far it is free.
+
+        The stop's floor views saw the drive's direction at some pan, often near an image edge;
+        a view centred on it, segmented with the carried model, catches an obstacle they missed.
+        """
+        cap, e = self.params.capture, self.params.explore
+        frame = self.robot.capture(0.0, cap.floor_tilt_rad)
+        result = segment_floor(frame.image, self.model, self.params.floor)
+        if result.blocked:
+            return 0.0
+        calib = frame.calibration or self.robot.calibration
+        polar = polar_from_mask(result.mask, calib, HeadAngles(0.0, cap.floor_tilt_rad), self.camera_height_m,
+                                self.params.horizon)  # fmt: skip
+        half = e.robot_radius_m + e.clearance_m
+        return free_distance_m(polar, 0.0, half, self.book.seen_m) - half
+
     def result(self, reason: ExploreEnd, policy: ExplorePolicy) -> ExploreResult:
         return ExploreResult(self.graph, tuple(self.stops), self.travelled_m, self.collisions, reason, policy)
 
@@ -274,6 +297,10 @@ def _try_frontier(run: _Run, here: ExploreStop, frontier: TrackedFrontier) -> Ex
     if step < run.params.explore.min_move_m:
         return None
     run.robot.turn(bearing)
+    if run.params.explore.look_ahead:
+        step = min(step, run.look_ahead())
+        if step < run.params.explore.min_move_m:
+            return None
     run.move(step)
     return run.stop(here.node)
 
@@ -299,6 +326,9 @@ def _backtrack(run: _Run, here: ExploreStop, follower: RouteFollower) -> Explore
         run.felt(Pose2D(pose.x_m + ahead * math.cos(pose.yaw_rad), pose.y_m + ahead * math.sin(pose.yaw_rad),
                         pose.yaw_rad), 1.0)  # fmt: skip
     if not outcome.reached:
+        if outcome.failed_leg is not None:  # that leg is not drivable after all: plan around it from now on
+            a, b = outcome.failed_leg
+            run.driven.discard((min(a, b), max(a, b)))
         return run.stop(_nearest(run, route.nodes))
     pending = [f for f in run.book.frontiers if f.open and f.node == route.target]
     if pending:

@@ -8,38 +8,44 @@
    arena is no place to dock from: obstacles stand between), all of them when none is that near.
 3. Servo to each waypoint in turn ([S08] II-D, :class:`imgnav.control.servo.Servo`); the pose
    reached at one waypoint, carried through the edge ``T_next_this``, is the next one's guess.
-   A servo that fails triggers a re-localisation and a new plan (at most ``max_replans``).
+   The route's first node is reached within the tight ``tolerance_m``: the map's edges are
+   straight drives known to be free from their nodes, not from beside them.
+   A servo that fails (views lost) triggers a re-localisation and a new plan; one that is
+   blocked (the bump sensor stopped the drive) rejoins the map at a node first (:func:`rejoin`):
+   a blocked edge is left out of later plans and decays ([M07] III-C). At most ``max_replans``
+   new plans.
 4. [M07] III-C weights: at each waypoint the edge followed is reinforced (-10) and the other
    edges leaving that waypoint (not the one arrived by) decay (+10), removal above 150
    (:func:`update_weights`), on a copy of the map that is returned (the caller saves it).
-5. Dock: find the station's marker (:mod:`imgnav.control.home_marker`) and drive to the point
-   ``robot_radius + stop_gap`` in front of its face.
+5. Dock: find the station's marker (:mod:`imgnav.control.home_marker`), first where the station
+   node's stored views saw it, and drive to the point ``robot_radius + stop_gap`` in front of its face.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Collection
 from dataclasses import dataclass
 
 import cv2
 import numpy as np
 
-from imgnav.control.home_dock import DockResult, dock
-from imgnav.control.home_marker import MarkerGeometry, sight_marker
+from imgnav.control.home_dock import DockResult, dock, sighting_in_robot
+from imgnav.control.home_marker import MarkerGeometry, MarkerSighting, sight_marker
 from imgnav.control.robot import Robot
-from imgnav.control.servo import Servo, ServoResult
+from imgnav.control.servo import Servo, ServoResult, ServoStatus
 from imgnav.control.servo_geometry import compose, pose_from_relative, wrap
 from imgnav.errors import LocalisationError, NoRouteError
 from imgnav.graph.model import EdgeKind, MapGraph
 from imgnav.graph.plan import Planner, station_nodes
 from imgnav.graph.weights import update_weights
 from imgnav.localise.localiser import Localiser
-from imgnav.params import Params
+from imgnav.params import HomeParams, Params
 from imgnav.session.calibration import CameraCalibration
 from imgnav.session.model import Pose2D
 
-MAX_REPLANS = 2  # re-localise and re-plan at most this often after a failed servo
+MAX_REPLANS = 2  # re-localise and re-plan at most this often after a failed servo (goto; home: HomeParams)
 
 
 @dataclass(frozen=True, slots=True)
@@ -73,28 +79,37 @@ def copy_weights(graph: MapGraph) -> MapGraph:
     return MapGraph(graph.nodes, edges, graph.builder, list(graph.sources), graph.params_json)
 
 
-def drivable(graph: MapGraph, max_shortcut_m: float) -> MapGraph:
+def drivable(graph: MapGraph, max_shortcut_m: float, blocked: Collection[tuple[int, int]] = ()) -> MapGraph:
     """The map's edges a straight drive can follow: route edges (driven when mapping) and short others.
 
     A loop or recognised edge joins two places that look alike, not a path driven between them;
-    a long one may cross an obstacle. The edge objects are shared (weight updates show in both).
+    a long one may cross an obstacle. Edges in ``blocked`` (``(a, b)``, ``a < b``: a drive along
+    them bumped) are left out. The edge objects are shared (weight updates show in both).
     """
-    edges = {k: e for k, e in graph.edges.items() if e.kind is EdgeKind.ROUTE or e.pose.distance_m <= max_shortcut_m}
+    edges = {k: e for k, e in graph.edges.items()
+             if (e.kind is EdgeKind.ROUTE or e.pose.distance_m <= max_shortcut_m) and k not in blocked}  # fmt: skip
     return MapGraph(graph.nodes, edges, graph.builder, graph.sources, graph.params_json)
 
 
-def marker_range_m(graph: MapGraph, node: int, calib: CameraCalibration, marker: MarkerGeometry, marker_id: int
-                   ) -> float:  # fmt: skip
-    """The nearest the station's marker appears in ``node``'s stored views (inf when not sighted)."""
-    best = math.inf
+def marker_in_node(graph: MapGraph, node: int, calib: CameraCalibration, marker: MarkerGeometry, marker_id: int
+                   ) -> MarkerSighting | None:  # fmt: skip
+    """The nearest sighting of the station's marker in ``node``'s stored views (its robot frame), or None."""
+    best: MarkerSighting | None = None
     for view in graph.nodes[node].views:
         image = cv2.imdecode(np.frombuffer(view.jpeg, np.uint8), cv2.IMREAD_COLOR) if view.jpeg else None
         if image is None:
             continue
         seen = sight_marker(np.asarray(image, np.uint8), calib, view.pan_rad, 0.0, marker, marker_id)
-        if seen is not None:
-            best = min(best, seen.range_m)
+        if seen is not None and (best is None or seen.range_m < best.range_m):
+            best = seen
     return best
+
+
+def marker_range_m(graph: MapGraph, node: int, calib: CameraCalibration, marker: MarkerGeometry, marker_id: int
+                   ) -> float:  # fmt: skip
+    """The nearest the station's marker appears in ``node``'s stored views (inf when not sighted)."""
+    seen = marker_in_node(graph, node, calib, marker, marker_id)
+    return math.inf if seen is None else seen.range_m
 
 
 def dock_targets(graph: MapGraph, calib: CameraCalibration, marker: MarkerGeometry, params: Params) -> list[int]:
@@ -129,6 +144,10 @@ def localise_here(robot: Robot, localiser: Localiser, graph: MapGraph) -> tuple[
 def home(robot: Robot, graph: MapGraph, localiser: Localiser, marker: MarkerGeometry, params: Params) -> HomeResult:
     """Drive the robot to the charging station ([M07] III-C), docking by its marker.
 
+    Each try plans from a node (the localised one, or the one a blocked drive rejoined) and
+    follows the route; a failed servo re-localises, a blocked one rejoins the map
+    (:func:`rejoin`); at most ``1 + params.home.max_replans`` plans.
+
     Args:
         robot: the robot.
         graph: the map (unchanged; the updated weights come back on the result).
@@ -142,44 +161,118 @@ def home(robot: Robot, graph: MapGraph, localiser: Localiser, marker: MarkerGeom
     targets = dock_targets(graph, robot.calibration, marker, params)
     results: list[ServoResult] = []
     removed: list[tuple[int, int]] = []
+    blocked: set[tuple[int, int]] = set()
     route: tuple[int, ...] = ()
-    for _try in range(MAX_REPLANS + 1):
-        where = localise_here(robot, localiser, graph)
-        if where is None:
+    at: tuple[int, Pose2D] | None = None
+    for _try in range(hp.max_replans + 1):
+        at = at or localise_here(robot, localiser, graph)
+        if at is None:
             return HomeResult(False, False, route, tuple(results), None, "not localised", out, tuple(removed))
-        node, guess = where
+        node, guess = at
+        usable = drivable(out, hp.max_shortcut_m, blocked)
         try:
-            route = Planner(drivable(out, hp.max_shortcut_m), hp.weights).route(node, targets).nodes
+            route = Planner(usable, hp.weights).route(node, targets).nodes
         except NoRouteError as err:
             return HomeResult(False, False, route, tuple(results), None, str(err), out, tuple(removed))
-        reached, guess = _follow(robot, servo, out, route, guess, params, results, removed)
-        if reached:
-            result = dock(robot, marker, hp, None)
+        k = _follow(robot, servo, out, route, guess, params, results, removed)
+        if results[-1].reached:
+            result = _dock_from(robot, graph, route[-1], results[-1].pose, marker, hp)
             why = "" if result.docked else result.reason
             return HomeResult(True, result.docked, route, tuple(results), result, why, out, tuple(removed))
-    why = f"servo failed {MAX_REPLANS + 1} times: {results[-1].reason if results else 'no servo'}"
+        at = None
+        if results[-1].status is ServoStatus.BLOCKED:
+            known = set(blocked)
+            at = rejoin(robot, servo, usable, route, k, results, blocked)
+            removed += _decay_blocked(out, blocked - known, params)
+    why = f"no route followed in {hp.max_replans + 1} plans: {results[-1].reason if results else 'no servo'}"
     return HomeResult(False, False, route, tuple(results), None, why, out, tuple(removed))
 
 
+def _dock_from(robot: Robot, graph: MapGraph, node: int, pose: Pose2D, marker: MarkerGeometry, hp: HomeParams
+               ) -> DockResult:  # fmt: skip
+    """Dock from station node ``node`` with the robot at ``pose`` there.
+
+    [M07] III-C: at the last vertex the station is seen; where its stored views saw the marker,
+    carried to the robot's pose, is where the head looks first.
+    """
+    seen = marker_in_node(graph, node, robot.calibration, marker, hp.station_marker_id)
+    if seen is None:
+        return dock(robot, marker, hp, None)
+    here = sighting_in_robot(seen, pose)
+    return dock(robot, marker, hp, math.atan2(here.y_m, here.x_m), here.range_m)
+
+
+def rejoin(robot: Robot, servo: Servo, graph: MapGraph, route: tuple[int, ...], k: int, results: list[ServoResult],
+           blocked: set[tuple[int, int]]) -> tuple[int, Pose2D] | None:  # fmt: skip
+    """After the drive to ``route[k]`` bumped: the node to plan from next and the pose there, or None.
+
+    [S08] II-D's look-and-move drives straight at the waypoint; an edge of the map is a drive known
+    to be free *from its node*. So when the drive left the route's first node (reached within the
+    tight tolerance) the edge itself is blocked: it joins ``blocked`` and the robot replans from
+    that node. Otherwise the robot was off the map's edges (an unmapped start, or a waypoint
+    reached loosely): it servos, within the tight tolerance, to the blocked node's neighbours in
+    ``graph`` nearest first (at most ``rejoin_nodes``), and replans from the first one reached.
+
+    Args:
+        robot, servo: as for :func:`home`.
+        graph: the drivable map (its neighbours are the candidates).
+        route, k: the route followed and the index of the waypoint the drive to bumped.
+        results: the servo results so far (the blocked one last); the rejoin servos are appended.
+        blocked: edges found blocked (updated).
+    """
+    target, pose = route[k], results[-1].pose
+    if k == 1:
+        blocked.add((min(route[0], target), max(route[0], target)))
+        return route[0], pose_in(servo.graph, route[0], target, pose)
+    sp, hp = servo.params.servo, servo.params.home
+    choices = sorted(graph.neighbours(target), key=lambda nb: _distance_m(pose_in(servo.graph, nb, target, pose)))
+    for nb in choices[: hp.rejoin_nodes]:
+        result = servo.to_node(robot, nb, pose_in(servo.graph, nb, target, pose), sp.tolerance_m)
+        results.append(result)
+        if result.reached:
+            return nb, result.pose
+        pose = pose_in(servo.graph, target, nb, result.pose)
+    return None
+
+
+def pose_in(graph: MapGraph, frame: int, node: int, pose: Pose2D) -> Pose2D:
+    """A pose given in ``node``'s robot frame, in its neighbour ``frame``'s (through the edge ``T_frame_node``)."""
+    edge = graph.edges[(min(frame, node), max(frame, node))]
+    return compose(pose_from_relative(edge.pose_from(frame)), pose)
+
+
+def _distance_m(pose: Pose2D) -> float:
+    return math.hypot(pose.x_m, pose.y_m)
+
+
+def _decay_blocked(graph: MapGraph, edges: set[tuple[int, int]], params: Params) -> list[tuple[int, int]]:
+    """[M07] III-C: an edge offered but not followed decays (+10); a newly blocked one could not be followed."""
+    present = [e for e in sorted(edges) if e in graph.edges]
+    return update_weights(graph, None, present, params.graph) if present else []
+
+
 def _follow(robot: Robot, servo: Servo, graph: MapGraph, route: tuple[int, ...], guess: Pose2D, params: Params,
-            results: list[ServoResult], removed: list[tuple[int, int]]) -> tuple[bool, Pose2D]:  # fmt: skip
-    """Servo along ``route``, updating ``graph``'s weights; (reached the last node, pose guess there)."""
+            results: list[ServoResult], removed: list[tuple[int, int]]) -> int:  # fmt: skip
+    """Servo along ``route``, updating ``graph``'s weights; the index of the last waypoint servoed to.
+
+    The first node is where the robot joins the map, so it is reached within the tight
+    ``tolerance_m`` (the edges are free drives from the nodes); the intermediate ones within
+    ``via_tolerance_m``.
+    """
     sp = params.servo
     for k, node in enumerate(route):
         last = k == len(route) - 1
-        result = servo.to_node(robot, node, guess, sp.tolerance_m if last else sp.via_tolerance_m)
+        result = servo.to_node(robot, node, guess, sp.tolerance_m if last or k == 0 else sp.via_tolerance_m)
         results.append(result)
-        if not result.reached:
-            return False, result.pose
-        if last:
-            return True, result.pose
+        if not result.reached or last:
+            return k
         nxt = route[k + 1]
         arrived = route[k - 1] if k > 0 else None
         offered = [(node, nb) for nb in graph.neighbours(node) if nb not in (nxt, arrived)]
         removed += update_weights(graph, (node, nxt), offered, params.graph)
-        edge = servo.graph.edges[(min(node, nxt), max(node, nxt))]
-        guess = compose(pose_from_relative(edge.pose_from(nxt)), result.pose)
-    return False, guess
+        guess = pose_in(servo.graph, nxt, node, result.pose)
+    return len(route) - 1
 
 
-__all__ = ["HomeResult", "copy_weights", "dock_targets", "drivable", "marker_range_m", "home", "localise_here"]
+__all__ = ["HomeResult", "copy_weights", "dock_targets", "drivable", "home", "localise_here", "marker_in_node",
+           "marker_range_m", "pose_in", "rejoin"]  # fmt: skip

@@ -4,6 +4,11 @@ Look-and-move again, with the marker as the landmark: sight it (``sight_marker``
 ``robot_radius + stop_gap`` along the face's outward normal from the marker centre, turn to the
 goal and drive (at most 1 m a cycle), carry the marker's estimate by odometry so the head points
 at it on the next look (tilted down as it gets near, since it sits below the camera).
+
+The first look points where the map says the marker is (the caller's guess: the station node's
+stored sighting carried to the robot, :func:`sighting_in_robot`); without one, or when it is not
+there, the head scans pans spaced half the field of view apart (:func:`scan_pans_rad`), so a
+marker anywhere in the head's range lies well inside some image, not cut by its border.
 """
 
 from __future__ import annotations
@@ -18,6 +23,7 @@ from imgnav.control.robot import Robot
 from imgnav.control.servo_geometry import wrap
 from imgnav.graph.model import RelativePose
 from imgnav.params import HomeParams
+from imgnav.session.calibration import CameraCalibration
 from imgnav.session.model import Pose2D
 
 CAMERA_HEIGHT_M = 0.40  # the camera centre's height, to tilt the head at a near marker
@@ -41,13 +47,20 @@ def goal_from_sighting(s: MarkerSighting, standoff_m: float) -> tuple[float, flo
     return s.x_m + standoff_m * math.cos(s.normal_rad), s.y_m + standoff_m * math.sin(s.normal_rad)
 
 
+def scan_pans_rad(calib: CameraCalibration, hp: HomeParams) -> list[float]:
+    """Pans over the head's range, at least ``search_pans`` and at most half the horizontal field of view apart."""
+    half_fov = math.atan(calib.width_px / 2.0 / calib.fx)
+    count = max(hp.search_pans, math.ceil(2.0 * MAX_PAN_RAD / half_fov) + 1)
+    return [float(a) for a in np.linspace(-MAX_PAN_RAD, MAX_PAN_RAD, count)]
+
+
 def _look(robot: Robot, marker: MarkerGeometry, hp: HomeParams, bearing: float | None, range_m: float
           ) -> MarkerSighting | None:  # fmt: skip
     """Sight the marker toward ``bearing`` (or scan the head's pans when unknown)."""
     drop = CAMERA_HEIGHT_M - marker.centre_height_m
     tilt = min(math.atan2(drop, max(range_m, 0.1)), MAX_TILT_RAD)
     pans = ([max(-MAX_PAN_RAD, min(MAX_PAN_RAD, bearing))] if bearing is not None
-            else list(np.linspace(-MAX_PAN_RAD, MAX_PAN_RAD, hp.search_pans)))  # fmt: skip
+            else scan_pans_rad(robot.calibration, hp))  # fmt: skip
     for pan in sorted(pans, key=abs):
         frame = robot.capture(float(pan), tilt)
         seen = sight_marker(frame.image, robot.calibration, float(pan), tilt, marker, hp.station_marker_id)
@@ -56,11 +69,20 @@ def _look(robot: Robot, marker: MarkerGeometry, hp: HomeParams, bearing: float |
     return None
 
 
-def dock(robot: Robot, marker: MarkerGeometry, hp: HomeParams, guess_bearing_rad: float | None) -> DockResult:
-    """Drive to ``robot_radius_m + stop_gap_m`` in front of the marker; never raises for a lost marker."""
+def dock(robot: Robot, marker: MarkerGeometry, hp: HomeParams, guess_bearing_rad: float | None,
+         guess_range_m: float = 1.5) -> DockResult:  # fmt: skip
+    """Drive to ``robot_radius_m + stop_gap_m`` in front of the marker; never raises for a lost marker.
+
+    Args:
+        robot: the robot.
+        marker: the marker's metric geometry.
+        hp: standoff, tolerance, cycles and scan.
+        guess_bearing_rad: where the marker should be, robot frame (None: scan).
+        guess_range_m: how far (tilts the first look).
+    """
     standoff = hp.robot_radius_m + hp.stop_gap_m
     known: MarkerSighting | None = None
-    bearing, range_m = guess_bearing_rad, 1.5
+    bearing, range_m = guess_bearing_rad, guess_range_m
     misses = 0
     for attempt in range(1, hp.approach_attempts + 1):
         seen = _look(robot, marker, hp, bearing, range_m)
@@ -96,9 +118,14 @@ def _turn_to(robot: Robot, angle_rad: float) -> None:
 def _carried(s: MarkerSighting, moved: RelativePose) -> MarkerSighting:
     """The sighting re-expressed in the robot frame after the motion ``moved`` (old frame -> new)."""
     tx, ty = moved.translation
-    c, si = math.cos(moved.yaw_rad), math.sin(moved.yaw_rad)
-    dx, dy = s.x_m - tx, s.y_m - ty
-    return MarkerSighting(c * dx + si * dy, -si * dx + c * dy, wrap(s.normal_rad - moved.yaw_rad))
+    return sighting_in_robot(s, Pose2D(tx, ty, moved.yaw_rad))
+
+
+def sighting_in_robot(s: MarkerSighting, pose: Pose2D) -> MarkerSighting:
+    """A sighting given in some frame, in the frame of a robot at ``pose`` in that frame."""
+    c, si = math.cos(pose.yaw_rad), math.sin(pose.yaw_rad)
+    dx, dy = s.x_m - pose.x_m, s.y_m - pose.y_m
+    return MarkerSighting(c * dx + si * dy, -si * dx + c * dy, wrap(s.normal_rad - pose.yaw_rad))
 
 
 def robot_pose_goal(s: MarkerSighting, standoff_m: float) -> Pose2D:
@@ -107,4 +134,4 @@ def robot_pose_goal(s: MarkerSighting, standoff_m: float) -> Pose2D:
     return Pose2D(gx, gy, wrap(s.normal_rad + math.pi))
 
 
-__all__ = ["DockResult", "dock", "goal_from_sighting", "robot_pose_goal"]
+__all__ = ["DockResult", "dock", "goal_from_sighting", "robot_pose_goal", "scan_pans_rad", "sighting_in_robot"]

@@ -7,6 +7,11 @@ guess is carried by odometry. When no PnP pose is found, the five-point essentia
 current image against the waypoint view gives the direction to it (no scale) and the robot steps
 ``fallback_step_m`` that way. The servo ends *reached* within ``tolerance`` (then turns to the
 waypoint's heading if asked) or *failed* with a reason; it never raises for a lost view.
+
+A drive the bump sensor stops means the straight line to the waypoint is not free (look-and-move
+assumes it is, [S08] II-D); looking again gives the same line, so after ``max_bumps`` bumps the
+robot backs off ``back_off_m`` and the servo ends *blocked*: the caller rejoins the map elsewhere
+(:func:`imgnav.control.home.home`).
 """
 
 from __future__ import annotations
@@ -33,7 +38,8 @@ Extractor = Callable[[NDArray[np.uint8]], Features]
 
 class ServoStatus(StrEnum):
     REACHED = "reached"
-    FAILED = "failed"
+    FAILED = "failed"  # the waypoint's views were lost, or it was not reached in the cycles allowed
+    BLOCKED = "blocked"  # the drive towards it bumped into something
 
 
 @dataclass(frozen=True, slots=True)
@@ -42,11 +48,12 @@ class ServoResult:
 
     Attributes:
         node: the waypoint node.
-        status: reached or failed.
+        status: reached, failed or blocked.
         attempts: look-and-move cycles used.
         reason: why it failed ("" when reached).
         pose: the last estimate of the robot in the waypoint's robot frame (odometry-carried).
         pnp_looks, fallback_looks: cycles whose look gave a PnP pose / only an essential-matrix direction.
+        bumps: drives stopped by the bump sensor.
     """
 
     node: int
@@ -56,6 +63,7 @@ class ServoResult:
     pose: Pose2D
     pnp_looks: int = 0
     fallback_looks: int = 0
+    bumps: int = 0
 
     @property
     def reached(self) -> bool:
@@ -131,9 +139,10 @@ class Servo:
             align: turn to the node's heading once reached.
         """
         p = self.params.servo
-        pnp = fallback = failures = 0
+        pnp = fallback = failures = bumps = 0
         for attempt in range(1, p.max_attempts + 1):
             est, feats, view, pan = self.look(robot, node, guess)
+            bumped = False
             if est is not None:
                 pnp += 1
                 failures = 0
@@ -141,33 +150,40 @@ class Servo:
                 dist = math.hypot(guess.x_m, guess.y_m)
                 if dist < tolerance_m:
                     if align:
-                        guess = self._drive(robot, guess, -guess.yaw_rad, 0.0)
-                    return ServoResult(node, ServoStatus.REACHED, attempt, "", guess, pnp, fallback)
+                        guess, _ = self._drive(robot, guess, -guess.yaw_rad, 0.0)
+                    return ServoResult(node, ServoStatus.REACHED, attempt, "", guess, pnp, fallback, bumps)
                 bearing = wrap(math.atan2(-guess.y_m, -guess.x_m) - guess.yaw_rad)
-                guess = self._drive(robot, guess, bearing, min(dist, p.max_step_m))
-                continue
-            failures += 1
-            direction = self.fallback_direction(robot, node, feats, view, pan)
-            if direction is not None:
-                fallback += 1
-                guess = self._drive(robot, guess, direction, p.fallback_step_m)
+                guess, bumped = self._drive(robot, guess, bearing, min(dist, p.max_step_m))
+            else:
+                failures += 1
+                direction = self.fallback_direction(robot, node, feats, view, pan)
+                if direction is not None:
+                    fallback += 1
+                    guess, bumped = self._drive(robot, guess, direction, p.fallback_step_m)
+            if bumped:
+                bumps += 1
+                guess, _ = self._drive(robot, guess, 0.0, -p.back_off_m)
+                if bumps >= p.max_bumps:
+                    why = f"blocked: bumped {bumps} time(s) driving towards node {node}"
+                    return ServoResult(node, ServoStatus.BLOCKED, attempt, why, guess, pnp, fallback, bumps)
             if failures >= p.max_failures:
                 why = f"no P3P pose for node {node} in {failures} consecutive looks"
-                return ServoResult(node, ServoStatus.FAILED, attempt, why, guess, pnp, fallback)
+                return ServoResult(node, ServoStatus.FAILED, attempt, why, guess, pnp, fallback, bumps)
         why = f"not within {tolerance_m:.2f} m of node {node} after {p.max_attempts} look-and-move cycles"
-        return ServoResult(node, ServoStatus.FAILED, p.max_attempts, why, guess, pnp, fallback)
+        return ServoResult(node, ServoStatus.FAILED, p.max_attempts, why, guess, pnp, fallback, bumps)
 
     @staticmethod
-    def _drive(robot: Robot, guess: Pose2D, turn_rad: float, distance_m: float) -> Pose2D:
-        """Turn, then drive; the guess follows odometry (bumps included)."""
+    def _drive(robot: Robot, guess: Pose2D, turn_rad: float, distance_m: float) -> tuple[Pose2D, bool]:
+        """Turn, then drive (negative: reverse); (the guess carried by odometry, the drive bumped)."""
         before = robot.odometry()
         if abs(turn_rad) > 1e-3:
             robot.turn(turn_rad)
-        if distance_m > 0.0:
-            robot.move(distance_m)
+        bumped = False
+        if distance_m != 0.0:
+            bumped = robot.move(distance_m).bumped
         moved = RelativePose.between(before, robot.odometry())
         tx, ty = moved.translation
-        return compose(guess, Pose2D(tx, ty, moved.yaw_rad))
+        return compose(guess, Pose2D(tx, ty, moved.yaw_rad)), bumped
 
 
 def median_pose(poses: list[Pose2D]) -> Pose2D:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -9,10 +10,14 @@ import pytest
 
 from imgnav.adapters.world_files import load_world
 from imgnav.api.home import HomeRequest, eval_home
-from imgnav.control.home_dock import goal_from_sighting
+from imgnav.control.home import drivable, pose_in, rejoin
+from imgnav.control.home_dock import goal_from_sighting, scan_pans_rad, sighting_in_robot
 from imgnav.control.home_marker import MarkerSighting, marker_from_station, sight_marker
 from imgnav.control.robot import SimRobot
+from imgnav.control.servo import ServoResult, ServoStatus
 from imgnav.evaluation.home import front_face_centre, sample_starts, station_gap_m
+from imgnav.graph.model import Edge, EdgeKind, MapGraph, Node, PoseSource, RelativePose
+from imgnav.params import Params
 from imgnav.session import Pose2D
 from imgnav.sim.geometry import distance_to_faces
 from imgnav.sim.scene import Scene
@@ -54,6 +59,95 @@ def test_station_gap_hand_computed() -> None:
 def test_goal_lies_on_the_face_normal() -> None:
     gx, gy = goal_from_sighting(MarkerSighting(1.0, 0.0, math.pi), 0.3)
     assert (gx, gy) == pytest.approx((0.7, 0.0))
+
+
+def test_sighting_in_robot_hand_computed() -> None:
+    # marker 1 m ahead of a frame, facing back along -x; a robot at (0, 1) heading -y (yaw -90 deg)
+    # has it 1 m ahead and 1 m to the left, its face turned to the robot's right (-90 deg)
+    got = sighting_in_robot(MarkerSighting(1.0, 0.0, math.pi), Pose2D(0.0, 1.0, -math.pi / 2.0))
+    assert (got.x_m, got.y_m) == pytest.approx((1.0, 1.0))
+    assert got.normal_rad == pytest.approx(-math.pi / 2.0)
+
+
+def test_scan_pans_leave_no_gap_wider_than_half_the_field_of_view() -> None:
+    calib = SimRobot(WORLD).calibration
+    pans = scan_pans_rad(calib, Params().home)
+    half_fov = math.atan(calib.width_px / 2.0 / calib.fx)
+    assert len(pans) >= Params().home.search_pans
+    assert max(b - a for a, b in itertools.pairwise(pans)) <= half_fov + 1e-9
+    assert min(pans) == pytest.approx(-math.radians(170.0))
+    assert max(pans) == pytest.approx(math.radians(170.0))
+
+
+def _chain() -> MapGraph:
+    """Nodes 0 - 1 - 2 along x, 0.5 m apart, all facing +x; and 1 - 3, 3 0.5 m left of 1."""
+    graph = MapGraph()
+    for i in range(4):
+        graph.add_node(Node(i, (), None, 0))
+    for a, b, pose in ((0, 1, RelativePose(0.0, 0.0, 0.5)), (1, 2, RelativePose(0.0, 0.0, 0.5)),
+                       (1, 3, RelativePose(0.0, math.pi / 2.0, 0.5))):  # fmt: skip
+        graph.add_edge(Edge(a, b, pose, PoseSource.ESSENTIAL, 50, 0, 0, EdgeKind.ROUTE, 0, 1.0, 100.0))
+    return graph
+
+
+class _FakeServo:
+    """Servo stand-in: reaches the nodes in ``reachable``, blocked elsewhere; records what was asked."""
+
+    def __init__(self, graph: MapGraph, reachable: set[int]) -> None:
+        self.graph, self.params, self.reachable = graph, Params(), reachable
+        self.asked: list[tuple[int, Pose2D]] = []
+
+    def to_node(self, robot: object, node: int, guess: Pose2D, tolerance_m: float) -> ServoResult:
+        self.asked.append((node, guess))
+        status = ServoStatus.REACHED if node in self.reachable else ServoStatus.BLOCKED
+        return ServoResult(node, status, 1, "" if node in self.reachable else "blocked", guess, 1, 0, 0)
+
+
+def _xyyaw(p: Pose2D) -> tuple[float, float, float]:
+    return p.x_m, p.y_m, p.yaw_rad
+
+
+def test_pose_in_carries_a_pose_through_the_edge() -> None:
+    graph = _chain()
+    assert _xyyaw(pose_in(graph, 0, 1, Pose2D(0.1, 0.2, 0.3))) == pytest.approx((0.6, 0.2, 0.3))
+    assert _xyyaw(pose_in(graph, 1, 0, Pose2D(0.0, 0.0, 0.0))) == pytest.approx((-0.5, 0.0, 0.0), abs=1e-12)
+
+
+def test_drivable_leaves_blocked_edges_out() -> None:
+    graph = _chain()
+    assert set(drivable(graph, 0.6, {(1, 2)}).edges) == {(0, 1), (1, 3)}
+    assert set(drivable(graph, 0.6).edges) == {(0, 1), (1, 2), (1, 3)}
+
+
+def test_rejoin_after_leaving_the_entry_node_blocks_that_edge() -> None:
+    graph = _chain()
+    servo = _FakeServo(graph, set())
+    results = [ServoResult(1, ServoStatus.BLOCKED, 1, "blocked", Pose2D(-0.3, 0.0, 0.0))]
+    blocked: set[tuple[int, int]] = set()
+    got = rejoin(SimRobot(WORLD), servo, graph, (0, 1, 2), 1, results, blocked)  # type: ignore[arg-type]
+    assert blocked == {(0, 1)}
+    assert got is not None
+    assert got[0] == 0
+    assert _xyyaw(got[1]) == pytest.approx((0.2, 0.0, 0.0), abs=1e-12)
+    assert servo.asked == []  # it plans again from the entry node; no servo needed
+
+
+def test_rejoin_off_the_map_tries_neighbours_nearest_first() -> None:
+    graph = _chain()
+    servo = _FakeServo(graph, {2})
+    # blocked on the way to node 1 from an unmapped start 0.45 m ahead, 0.1 m left of it: node 2 is nearest
+    results = [ServoResult(1, ServoStatus.BLOCKED, 1, "blocked", Pose2D(0.45, 0.1, 0.0))]
+    blocked: set[tuple[int, int]] = set()
+    got = rejoin(SimRobot(WORLD), servo, graph, (1, 2), 0, results, blocked)  # type: ignore[arg-type]
+    assert [n for n, _ in servo.asked] == [2]
+    assert _xyyaw(servo.asked[0][1]) == pytest.approx((-0.05, 0.1, 0.0), abs=1e-12)
+    assert got == (2, servo.asked[0][1])
+    assert not blocked
+    servo = _FakeServo(graph, {0})  # 2 blocked too: then 3 (0.60 m), then 0 (0.96 m)
+    got = rejoin(SimRobot(WORLD), servo, graph, (1, 2), 0, results[:1], blocked)  # type: ignore[arg-type]
+    assert [n for n, _ in servo.asked] == [2, 3, 0]
+    assert got is not None
+    assert got[0] == 0
 
 
 def test_starts_are_collision_free_and_seeded() -> None:

@@ -7,7 +7,7 @@ import math
 import pytest
 
 from imgnav.adapters.world_files import load_world
-from imgnav.control.robot import SimRobot
+from imgnav.control.robot import Motion, SimRobot
 from imgnav.control.servo import Servo, ServoStatus, median_pose
 from imgnav.control.servo_geometry import compose, wrap
 from imgnav.graph.features import SiftExtractor
@@ -67,6 +67,35 @@ def test_servo_fails_with_a_reason_when_the_node_is_not_in_view(lab: tuple[MapGr
     assert result.status is ServoStatus.FAILED
     assert result.reason
     assert not result.reached
+
+
+class _Walled(SimRobot):
+    """A simulated robot whose forward drives stop at once against an (invisible) wall; reversing works."""
+
+    def __init__(self, *args: object, **kwargs: object) -> None:
+        super().__init__(*args, **kwargs)  # type: ignore[arg-type]
+        self.drives: list[float] = []
+
+    def move(self, distance_m: float) -> Motion:
+        self.drives.append(distance_m)
+        if distance_m > 0.0:
+            self.collisions += 1
+            return Motion(self.state.odom, True)
+        return super().move(distance_m)
+
+
+def test_servo_ends_blocked_after_a_bump_and_backs_off(lab: tuple[MapGraph, list[Pose2D]]) -> None:
+    graph, poses = lab
+    off = Pose2D(-0.3, 0.26, math.radians(15.0))
+    robot = _Walled(load_world("lab"), start=compose(poses[1], off), seed=3)
+    result = Servo(graph, SiftExtractor(PARAMS.features), PARAMS).to_node(robot, 1, Pose2D(0.0, 0.0, off.yaw_rad),
+                                                                         0.15)  # fmt: skip
+    assert result.status is ServoStatus.BLOCKED
+    assert not result.reached
+    assert result.bumps == PARAMS.servo.max_bumps
+    assert "blocked" in result.reason
+    assert robot.drives[-1] == pytest.approx(-PARAMS.servo.back_off_m)  # it reversed off the obstacle
+    assert sum(d > 0 for d in robot.drives) == PARAMS.servo.max_bumps  # and did not push on
 
 
 def test_median_pose_does_not_wrap() -> None:
