@@ -1,7 +1,8 @@
 """``make bench``: every benchmark table; each row's ratio is against a baseline of the same run.
 
 Sections: the session layer (``session_io.py``), the simulator (``sim_render.py``), perception
-(``perception.py``), the map file (``map_store.py``) and map building (``graph_build.py``);
+(``perception.py``), the map file (``map_store.py``), map building (``graph_build.py``) and
+batch processing (``batch_bench.py``);
 ``python benchmarks/run.py perception`` runs one section.
 """
 
@@ -11,6 +12,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+import batch_bench
 import graph_build
 import localise_bench
 import map_store
@@ -23,7 +25,8 @@ import sim_render
 def main() -> None:
     print(f"{'benchmark':<28} {'variant':<36} {'value':>9} {'ratio':>7}")
     sections = {"session": session_io, "sim": sim_render, "perception": perception, "map": map_store,
-                "graph": graph_build, "plan": plan_bench, "localise": localise_bench}  # fmt: skip
+                "graph": graph_build, "plan": plan_bench, "localise": localise_bench,
+                "batch": batch_bench}  # fmt: skip
     chosen = sys.argv[1:] or list(sections)
     for name in chosen:
         section = sections[name]

@@ -22,3 +22,5 @@ Noise = Annotated[float, typer.Option("--noise", help="Gaussian pixel noise, 8-b
 Blur = Annotated[float, typer.Option("--blur", help="Gaussian blur sigma, pixels (0: none).")]
 JpegArtefacts = Annotated[int | None, typer.Option("--jpeg", help="JPEG round trip at this quality (artefacts).")]
 RadialK1 = Annotated[float, typer.Option("--k1", help="Radial lens distortion k1 (plumb_bob; 0: none).")]
+Jobs = Annotated[int, typer.Option("--jobs", "-j", min=1, help="Inputs processed at once (worker processes).")]
+Force = Annotated[bool, typer.Option("--force", help="Redo outputs already finished from the same input and params.")]

@@ -1,7 +1,9 @@
 """``imgnav segment`` and ``imgnav horizons``: floor masks, polar plots and frontiers.
 
-Exit codes: 0 all inputs done; 3 some inputs failed (one line each on stderr) but others were
-processed; 1 nothing could be processed.
+Batch commands: every input (path or glob) is one job with its own folder OUT/<input-stem>/,
+``--jobs N`` runs N at once, a finished output is skipped unless its input or params changed.
+Exit codes: 0 all inputs done or skipped; 3 some inputs failed (one line each on stderr) but
+others were processed; 1 nothing could be processed; 70 a bug in one of the jobs.
 """
 
 from __future__ import annotations
@@ -13,35 +15,43 @@ from typing import Annotated
 import typer
 
 from imgnav.adapters.config_files import load_calibration, load_robot_profile
-from imgnav.adapters.frame_sources import InputFailure
 from imgnav.adapters.mcap import TopicSelection
 from imgnav.adapters.world_files import load_params
-from imgnav.api.perception import HorizonOptions, SegmentOptions, horizons_inputs, segment_inputs
-from imgnav.errors import ExitCode
+from imgnav.api.batch import executor_for
+from imgnav.api.batch_runner import JobRow
+from imgnav.api.perception import HorizonOptions, SegmentOptions
+from imgnav.api.perception_batch import horizons_batch, segment_batch
 from imgnav.params import Params
 from imgnav.perception.floor import FloorMethod
 from imgnav.session import RobotProfile
 
-from .options import ImageTopic, JsonFlag, ParamsFile
-from .progress import frame_counter
-from .render import print_json, print_problem
+from .batch import counts_line, finish_batch, print_batch_summary
+from .options import Force, ImageTopic, Jobs, JsonFlag, ParamsFile
+from .progress import progress_bar
+from .render import print_json
 
-Inputs = Annotated[list[Path], typer.Argument(help="Image files, folders of images and MCAP sessions.")]
-OutDir = Annotated[Path, typer.Option("-o", "--output", help="Folder for the results.", show_default=False)]
+Inputs = Annotated[
+    list[Path], typer.Argument(help="MCAP sessions, folders of images and image files; globs are expanded.")
+]
+OutDir = Annotated[
+    Path, typer.Option("-o", "--output", help="Folder for the results, OUT/<input-stem>/ each.", show_default=False)
+]
 Method = Annotated[FloorMethod, typer.Option("--method", help="Floor segmentation: default, or s08 (the paper's).")]
 Independent = Annotated[bool, typer.Option("--independent", help="A fresh floor model per frame (unrelated photos).")]
-ResultsMcap = Annotated[Path | None, typer.Option("--mcap", help="Also write results into this MCAP (Foxglove).")]
+ResultsMcap = Annotated[
+    Path | None,
+    typer.Option("--mcap", help="Also write results into this MCAP (Foxglove); with several inputs, its name "
+                 "in each OUT/<input-stem>/."),
+]  # fmt: skip
 
 
 def _params(path: Path | None) -> Params:
     return load_params(path) if path is not None else Params()
 
 
-def _finish(failures: tuple[InputFailure, ...], done: int) -> None:
-    for failure in failures:
-        print_problem("error", failure.message)
-    if failures:
-        raise typer.Exit(int(ExitCode.PARTIAL if done else ExitCode.BAD_INPUT))
+def _folder(output: Path, jobs: tuple[JobRow, ...]) -> Path:
+    # one input: name its own folder, OUT/<input-stem>/
+    return jobs[0].output if len(jobs) == 1 and jobs[0].output is not None else output
 
 
 def segment_command(
@@ -53,18 +63,23 @@ def segment_command(
     mcap: ResultsMcap = None,
     image_topic: ImageTopic = None,
     params: ParamsFile = None,
+    jobs: Jobs = 1,
+    force: Force = False,
     json: JsonFlag = False,
 ) -> None:
-    """Segment the floor ([S08] II-A): OUT/masks/FRAME.png (255 floor) and OUT/overlays/FRAME.jpg."""
+    """Segment the floor ([S08] II-A): OUT/<input>/masks/FRAME.png (255 floor), OUT/<input>/overlays/FRAME.jpg."""
     options = SegmentOptions(method, _params(params), independent, floor_views, TopicSelection(image=image_topic), mcap)
-    with frame_counter("segment") as tick:
-        report = segment_inputs(inputs, output, options, on_frame=tick)
+    with progress_bar("segment", unit="input") as progress:
+        report = segment_batch(inputs, output, options, executor_for(jobs), force, progress)
     if json:
         print_json(report)
     else:
-        blocked = sum(f.blocked for f in report.frames)
-        print(f"segmented {len(report.frames)} frames ({blocked} blocked ahead) into {report.output}")
-    _finish(report.failures, len(report.frames))
+        if len(report.jobs) > 1:
+            print_batch_summary(report.jobs)
+            print(counts_line(report.jobs))
+        blocked, folder = sum(f.blocked for f in report.frames), _folder(report.output, report.jobs)
+        print(f"segmented {len(report.frames)} frames ({blocked} blocked ahead) into {folder}")
+    finish_batch([f.message for f in report.failures], report.exit_code)
 
 
 def horizons_command(
@@ -76,15 +91,17 @@ def horizons_command(
     independent: Independent = False,
     mcap: ResultsMcap = None,
     params: ParamsFile = None,
+    jobs: Jobs = 1,
+    force: Force = False,
     json: JsonFlag = False,
 ) -> None:
-    """Polar plot d(theta) per stop and its frontiers ([S08] II-B), as JSON and OUT/polar/STOP.png."""
+    """Polar plot d(theta) per stop and its frontiers ([S08] II-B), as JSON and OUT/<input>/polar/STOP.png."""
     profile = load_robot_profile(robot) if robot is not None else RobotProfile()
     calibration = load_calibration(calib) if calib is not None else None
     seg = SegmentOptions(method, _params(params), independent=independent, floor_views_only=True, results_mcap=mcap)
     options = HorizonOptions(profile, calibration, seg)
-    with frame_counter("horizons") as tick:
-        report = horizons_inputs(inputs, output, options, on_frame=tick)
+    with progress_bar("horizons", unit="input") as progress:
+        report = horizons_batch(inputs, output, options, executor_for(jobs), force, progress)
     if json:
         print_json(report)
     else:
@@ -92,6 +109,11 @@ def horizons_command(
             fronts = ", ".join(
                 f"{math.degrees(f.bearing_rad):+.0f} deg at {f.distance_m:.2f} m" for f in stop.frontiers
             )
-            print(f"stop {stop.stop:04d} ({len(stop.frame_ids)} views): {len(stop.frontiers)} frontiers {fronts}")
-        print(f"wrote {len(report.stops)} polar plots to {report.output / 'polar'}")
-    _finish(report.failures, len(report.stops))
+            where = f"{Path(stop.source).stem} " if len(report.jobs) > 1 else ""
+            views = len(stop.frame_ids)
+            print(f"{where}stop {stop.stop:04d} ({views} views): {len(stop.frontiers)} frontiers {fronts}")
+        if len(report.jobs) > 1:
+            print_batch_summary(report.jobs)
+            print(counts_line(report.jobs))
+        print(f"wrote {len(report.stops)} polar plots to {_folder(report.output, report.jobs)}")
+    finish_batch([f.message for f in report.failures], report.exit_code)

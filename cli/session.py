@@ -1,4 +1,7 @@
-"""``imgnav session``: inspect, import and recover MCAP sessions."""
+"""``imgnav session``: inspect, import and recover MCAP sessions.
+
+``session info`` is a batch command: many sessions (paths or globs), ``--jobs N``, a summary.
+"""
 
 from __future__ import annotations
 
@@ -7,11 +10,14 @@ from typing import Annotated
 
 import typer
 
+from imgnav.adapters.batch_files import expand_inputs
 from imgnav.adapters.mcap import TopicSelection
-from imgnav.api.session import import_session, recover, session_info
+from imgnav.api.batch import executor_for
+from imgnav.api.session import import_session, recover, session_info, session_info_batch
 from imgnav.errors import ExitCode
 
-from .options import CalibTopic, HeadTopic, ImageTopic, JsonFlag, McapPath, OdomTopic, OutPath
+from .batch import finish_batch, print_batch_summary
+from .options import CalibTopic, HeadTopic, ImageTopic, Jobs, JsonFlag, McapPath, OdomTopic, OutPath
 from .progress import progress_bar
 from .render import err, print_json, print_session_info
 
@@ -20,18 +26,38 @@ app = typer.Typer(help="Inspect, import and recover MCAP sessions.", no_args_is_
 
 @app.command("info")
 def info_command(
-    path: McapPath,
+    paths: Annotated[list[Path], typer.Argument(help="MCAP sessions (paths or globs).", show_default=False)],
     json: JsonFlag = False,
     image_topic: ImageTopic = None,
     calib_topic: CalibTopic = None,
     odom_topic: OdomTopic = None,
     head_topic: HeadTopic = None,
+    jobs: Jobs = 1,
 ) -> None:
-    """Summarise a log: duration, topics with type, count and rate, images, calibration, damage.
+    """Summarise logs: duration, topics with type, count and rate, images, calibration, damage.
 
-    Exits 3 when the file is truncated or corrupt (what is damaged is said on stderr).
+    Exits 3 when a file is truncated or corrupt (what is damaged is said on stderr). With several
+    sessions, a summary table follows their summaries.
     """
     selection = TopicSelection(image_topic, calib_topic, odom_topic, head_topic)
+    expanded = expand_inputs(paths)
+    if len(expanded) == 1:
+        _info_one(expanded[0], selection, json)
+        return
+    with progress_bar("check", unit="session") as progress:
+        report = session_info_batch(expanded, selection, executor_for(jobs), progress)
+    if json:
+        print_json(report)
+    else:
+        for info in report.sessions:
+            print_session_info(info)
+        print_batch_summary(report.jobs)
+    if any(info.damage is not None for info in report.sessions):
+        err.print("run 'imgnav session recover DAMAGED.mcap -o FIXED.mcap' to salvage the intact chunks")
+    finish_batch(report.unreadable, report.exit_code)
+
+
+def _info_one(path: Path, selection: TopicSelection, json: bool) -> None:
     with progress_bar("check") as progress:
         info = session_info(path, selection, on_progress=progress)
     if json:

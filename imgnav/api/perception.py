@@ -2,6 +2,7 @@
 
 Inputs are image files, folders and MCAP sessions; a bad input is reported and skipped, the
 others are still processed. The floor model adapts frame to frame within a session or folder.
+Many inputs as a batch, one job each: ``imgnav.api.perception_batch``.
 """
 
 from __future__ import annotations
@@ -16,7 +17,8 @@ import numpy as np
 from imgnav.adapters.frame_sources import InputFailure, SourcedFrame, iter_inputs
 from imgnav.adapters.image_files import write_image
 from imgnav.adapters.mcap import ImageFormat, SessionWriter, TopicSelection
-from imgnav.errors import ImgnavError
+from imgnav.api.batch_runner import JobRow
+from imgnav.errors import ExitCode, ImgnavError
 from imgnav.params import Params
 from imgnav.perception.floor import FloorMethod, FloorModel, FloorResult, segment_floor
 from imgnav.perception.frontier import Frontier, detect_frontiers
@@ -62,6 +64,8 @@ class SegmentReport:
     failures: tuple[InputFailure, ...]
     method: str = ""
     params: Params | None = None  # the resolved parameters, recorded with every result
+    jobs: tuple[JobRow, ...] = ()  # one per input, from segment_batch
+    exit_code: ExitCode = ExitCode.OK
 
 
 def _is_floor_view(frame: Frame) -> bool:
@@ -150,6 +154,8 @@ class HorizonReport:
     stops: tuple[StopHorizon, ...]
     failures: tuple[InputFailure, ...]
     params: Params | None = None  # the resolved parameters, recorded with every result
+    jobs: tuple[JobRow, ...] = ()  # one per input, from horizons_batch
+    exit_code: ExitCode = ExitCode.OK
 
 
 @dataclass

@@ -7,9 +7,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from imgnav.adapters import image_files, pose_table
+from imgnav.adapters.batch_files import expand_inputs
 from imgnav.adapters.config_files import load_calibration
 from imgnav.adapters.mcap import SessionWriter, TopicSelection, open_session, recover_session
-from imgnav.errors import CalibrationError, InputError
+from imgnav.api.batch import Executor, Job, JobOutput
+from imgnav.api.batch_runner import JobRow, run_batch
+from imgnav.errors import CalibrationError, ExitCode, InputError
 from imgnav.session import CameraCalibration, DamageReport, Frame, SessionInfo
 
 Progress = Callable[[int, int], None]  # (done, total)
@@ -23,6 +26,40 @@ def session_info(
     ``on_progress`` gets (bytes checked, file size) as every chunk is verified.
     """
     return open_session(path, selection, on_progress).info()
+
+
+def _info_job(path: Path, selection: TopicSelection | None) -> JobOutput:
+    info = session_info(path, selection)
+    images = next((t.count for t in info.topics if t.topic == info.image_topic), 0)
+    damaged = () if info.damage is None else (f"{path}: damaged: {info.damage.describe()}",)
+    return JobOutput(images, damaged, info)
+
+
+@dataclass(frozen=True, slots=True)
+class SessionInfoBatch:
+    """``session info`` of many sessions."""
+
+    sessions: tuple[SessionInfo, ...]  # every session that could be read, damaged ones too
+    jobs: tuple[JobRow, ...]  # one per input; a damaged session's job failed with the damage as reason
+    unreadable: tuple[str, ...]  # one line per session that could not be read at all
+    exit_code: ExitCode
+
+
+def session_info_batch(
+    paths: list[Path],
+    selection: TopicSelection | None = None,
+    executor: Executor | None = None,
+    on_progress: Progress | None = None,
+) -> SessionInfoBatch:
+    """:func:`session_info` of every session (paths or glob patterns), one job each.
+
+    ``on_progress`` gets (sessions done, all sessions).
+    """
+    jobs = [Job(str(path), _info_job, (path, selection)) for path in expand_inputs(paths)]
+    batch = run_batch(jobs, executor, on_progress=on_progress)
+    infos = tuple(r.value for r in batch.results if r.value is not None)
+    unreadable = tuple(line for r in batch.results if r.value is None for line in r.messages)
+    return SessionInfoBatch(infos, batch.rows(), unreadable, batch.exit_code)
 
 
 @dataclass(frozen=True, slots=True)
@@ -112,4 +149,5 @@ def recover(broken: Path, fixed: Path, on_progress: Progress | None = None) -> R
     return RecoveryReport(Path(fixed), written, damage)
 
 
-__all__ = ["ImportReport", "RecoveryReport", "import_session", "recover", "session_info"]
+__all__ = ["ImportReport", "RecoveryReport", "SessionInfoBatch", "import_session", "recover", "session_info",
+           "session_info_batch"]  # fmt: skip

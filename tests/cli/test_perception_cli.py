@@ -37,9 +37,9 @@ def test_segment_a_session_writes_masks_overlays_and_an_mcap(run: Path, tmp_path
     report = json.loads(r.stdout)
     ids = [f["frame_id"] for f in report["frames"]]
     assert ids == [f"000{s}-floor{k}" for s in range(2) for k in range(3)]
-    mask = cv2.imread(str(out / "masks" / "0000-floor1.png"), cv2.IMREAD_UNCHANGED)
+    mask = cv2.imread(str(out / "arena" / "masks" / "0000-floor1.png"), cv2.IMREAD_UNCHANGED)  # OUT/<input-stem>/
     assert mask.shape == (240, 320) and set(np.unique(mask)) <= {0, 255}
-    assert (out / "overlays" / "0000-floor1.jpg").exists()
+    assert (out / "arena" / "overlays" / "0000-floor1.jpg").exists()
     with AnyReader([results], default_typestore=get_typestore(Stores.ROS2_HUMBLE)) as reader:
         counts = {c.topic: c.msgcount for c in reader.connections}
     assert counts["/imgnav/floor_mask"] == 6 and counts["/camera/image/compressed"] == 6
@@ -58,7 +58,7 @@ def test_bad_inputs_are_reported_and_the_others_still_processed(tmp_path: Path) 
     assert len(lines) == 3 and all(line.startswith("error: ") for line in lines)
     assert "notes.txt" in lines[0] and "empty.jpg" in lines[1] and "one-channel" in lines[2]
     assert "Traceback" not in r.stderr
-    assert (tmp_path / "out" / "masks" / "good.png").exists()
+    assert (tmp_path / "out" / "good" / "masks" / "good.png").exists()
 
 
 def test_a_session_without_images_is_bad_input(tmp_path: Path) -> None:
@@ -85,7 +85,7 @@ def test_horizons_on_a_session(run: Path, tmp_path: Path) -> None:
     assert len(stops) == 2 and len(stops[0]["frame_ids"]) == 3
     polar = stops[0]["polar"]
     assert polar["angle_increment_rad"] > 0 and len(polar["ranges_m"]) > 100
-    assert (tmp_path / "h" / "polar" / "0000.png").exists()
+    assert (tmp_path / "h" / "arena" / "polar" / "0000.png").exists()
     with AnyReader([tmp_path / "h.mcap"], default_typestore=get_typestore(Stores.ROS2_HUMBLE)) as reader:
         counts = {c.topic: c.msgcount for c in reader.connections}
     assert counts["/imgnav/polar"] == 2 and counts["/imgnav/frontiers"] == 2
