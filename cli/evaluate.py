@@ -8,6 +8,7 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
+from imgnav.adapters.batch_files import expand_inputs
 from imgnav.adapters.config_files import load_robot_profile
 from imgnav.adapters.world_files import load_params
 from imgnav.api.evaluate import (
@@ -65,7 +66,7 @@ def segment_command(
     options = SegmentOptions(method, _params(params), floor_views_only=not all_views)
     with frame_counter("eval") as tick:
         if sessions:
-            result = eval_segment_sessions(sessions, options, worst_dir if worst else None, worst, tick)
+            result = eval_segment_sessions(expand_inputs(sessions), options, worst_dir if worst else None, worst, tick)
         elif images is not None and masks is not None:
             result = eval_segment_images(images, masks, options, worst_dir if worst else None, worst, tick)
         else:
@@ -156,28 +157,77 @@ def localise_command(
         raise typer.Exit(int(ExitCode.PARTIAL))
 
 
-# --- ``imgnav eval explore``: [S08] frontiers vs [M07]'s random walk (owned by imgnav/api/explore.py) ---
+# --- ``imgnav eval explore``: recorded runs or maps, or [S08] frontiers vs [M07]'s random walk
+# (owned by imgnav/api/explore.py) ---
 @app.command("explore")
 def explore_command(
-    sim: Annotated[list[str], typer.Option("--sim", help="World(s) to explore (repeat for several).")],
+    inputs: Annotated[
+        list[Path] | None, typer.Argument(help="Runs recorded with explore --record (RUN.mcap) or maps (MAP.h5).")
+    ] = None,
+    world: Annotated[str | None, typer.Option("--world", help="The world the runs were recorded in.")] = None,
+    sim: Annotated[list[str] | None, typer.Option("--sim", help="World(s) to explore (repeat for several).")] = None,
     seed: Annotated[int, typer.Option("--seed", help="Random seed (noise, random walk).")] = 0,
     max_stops: Annotated[int | None, typer.Option("--max-stops", help="Stop each run after this many stops.")] = None,
     params: ParamsFile = None,
     json: JsonFlag = False,
 ) -> None:
-    """Explore each world with both policies; one table: coverage, metres, nodes, collisions."""
+    """Score explorations: RUN.mcap or MAP.h5 against --world, or explore each --sim world with both policies.
+
+    One table: coverage (all free floor), reachable (the floor the robot's body can reach), metres, nodes,
+    collisions.
+    """
+    if inputs:
+        if sim:
+            msg = "eval explore takes RUN.mcap / MAP.h5 inputs (with --world) or --sim WORLD, not both"
+            raise ConfigError(msg)
+        if world is None:
+            msg = "eval explore RUN.mcap / MAP.h5 needs --world WORLD: the world the run was recorded in"
+            raise ConfigError(msg)
+        _eval_explore_files(inputs, world, _params(params), json)
+        return
+    if not sim or world is not None:
+        msg = ("eval explore needs RUN.mcap or MAP.h5 inputs with --world WORLD, or --sim WORLD "
+               "(which explores it with both policies)")  # fmt: skip
+        raise ConfigError(msg)
     from imgnav.api.explore import compare_policies
 
-    reports = [r for world in sim for r in compare_policies(world, seed, max_stops, _params(params))]
+    reports = [r for name in sim for r in compare_policies(name, seed, max_stops, _params(params))]
     if json:
         print_json(reports)
         return
-    table = Table("world", "policy", "coverage", "metres", "metres to 95%", "nodes", "collisions", "ended")
+    table = Table("world", "policy", "coverage", "reachable", "metres", "metres to 95%", "nodes", "collisions",
+                  "ended")  # fmt: skip
     for r in reports:
-        to_target = "never" if r.metres_to_target == float("inf") else f"{r.metres_to_target:.1f}"
-        table.add_row(r.world, r.policy, f"{r.coverage:.1%}", f"{r.travelled_m:.1f}", to_target, str(r.nodes),
-                      str(r.collisions), str(r.reason))  # fmt: skip
+        table.add_row(r.world, r.policy, f"{r.coverage:.1%}", f"{r.coverage_reachable:.1%}", f"{r.travelled_m:.1f}",
+                      _to_target(r.metres_to_target), str(r.nodes), str(r.collisions), str(r.reason))  # fmt: skip
     out.print(table)
+
+
+def _to_target(metres: float) -> str:
+    return "never" if metres == float("inf") else f"{metres:.1f}"
+
+
+def _eval_explore_files(inputs: list[Path], world: str, params: Params, json: bool) -> None:
+    from imgnav.api.explore import eval_explore_files
+
+    result = eval_explore_files(inputs, world, params)
+    if json:
+        print_json(result)
+    else:
+        for m in result.maps:
+            print(f"{m.path}: {m.nodes} nodes, {m.edges} edges; scored through {', '.join(map(str, m.runs))}")
+        table = Table("run", "world", "policy", "coverage", "reachable", "metres", "metres to 95%", "stops", "nodes",
+                      "collisions")  # fmt: skip
+        for r in result.runs:
+            table.add_row(str(r.source), r.world, r.policy or "-", f"{r.coverage:.1%}", f"{r.coverage_reachable:.1%}",
+                          f"{r.travelled_m:.1f}", _to_target(r.metres_to_target), str(r.stops), str(r.nodes),
+                          str(r.collisions))  # fmt: skip
+        if result.runs:
+            out.print(table)
+    for failure in result.failures:
+        print_problem("error", failure.message)
+    if result.exit_code is not ExitCode.OK:
+        raise typer.Exit(int(result.exit_code))
 
 
 # --- eval home ([M07] III-C homing in the simulator); owned by imgnav/api/home.py ---

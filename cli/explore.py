@@ -25,9 +25,12 @@ MaxStops = Annotated[int | None, typer.Option("--max-stops", help="Stop after th
 def print_explore(report: ExploreReport) -> None:
     """One line per run: coverage, distance, nodes, collisions and why it ended."""
     to_target = "never" if report.metres_to_target == float("inf") else f"{report.metres_to_target:.1f} m"
-    print(f"{report.world} {report.policy}: coverage {report.coverage:.1%}, {report.travelled_m:.1f} m, "
-          f"{report.nodes} nodes, {report.edges} edges, {report.collisions} collisions, ended: {report.reason}; "
+    print(f"{report.world} {report.policy}: coverage {report.coverage:.1%} (reachable floor "
+          f"{report.coverage_reachable:.1%}), {report.travelled_m:.1f} m, {report.nodes} nodes, {report.edges} edges, "
+          f"{report.collisions} collisions, ended: {report.reason}; "
           f"{report.target:.0%} coverage after {to_target}")  # fmt: skip
+    if report.record is not None:
+        print(f"recorded {report.record} ({report.frames_recorded} frames)")
     if report.output is not None:
         print(f"wrote {report.output} ({report.index_note})")
 
@@ -38,15 +41,21 @@ def explore_command(
     seed: Seed = 0,
     max_stops: MaxStops = None,
     output: Annotated[Path | None, typer.Option("-o", "--output", help="Map file to write (HDF5).")] = None,
+    record: Annotated[
+        Path | None, typer.Option("--record", help="Record every frame (with ground truth) and command to MCAP.")
+    ] = None,
     params: ParamsFile = None,
     json: JsonFlag = False,
 ) -> None:
-    """Explore autonomously, building the map on-line; report coverage (simulator ground truth)."""
+    """Explore autonomously, building the map on-line; report coverage (simulator ground truth).
+
+    With --record RUN.mcap the run can be scored again later: imgnav eval explore RUN.mcap --world WORLD.
+    """
     if sim is None:
         msg = "explore needs a robot: pass --sim WORLD (a built-in world or a world .toml)"
         raise InputError(msg)
     resolved = load_params(params) if params is not None else Params()
-    report = explore_sim(ExploreRequest(sim, policy, seed, max_stops, resolved, output))
+    report = explore_sim(ExploreRequest(sim, policy, seed, max_stops, resolved, output, record))
     if json:
         print_json(report)
     else:

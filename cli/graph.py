@@ -14,6 +14,7 @@ from typing import Annotated, Any
 import typer
 from rich.table import Table
 
+from imgnav.adapters.batch_files import expand_inputs
 from imgnav.adapters.config_files import load_calibration
 from imgnav.api.graph import BuildOptions, build_map, export_map, inspect_map
 
@@ -51,7 +52,7 @@ def build_command(
     """Build a map: a node per panorama, edges with five-point relative poses and odometry scale."""
     options = BuildOptions(builder.value, _params(params), load_calibration(calib) if calib is not None else None)
     with frame_counter("graph build") as tick:
-        report = build_map(runs, output, options, on_frame=tick)
+        report = build_map(expand_inputs(runs), output, options, on_frame=tick)
     if json:
         print_json({k: v for k, v in _plain_report(report).items() if k != "events"})
         return

@@ -13,6 +13,7 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
+from imgnav.adapters.batch_files import expand_inputs
 from imgnav.api.localise import LocaliseOptions, localise_inputs, plan_route
 from imgnav.errors import ExitCode
 
@@ -47,7 +48,7 @@ def localise_command(
     """The stored image (and node) with most verified SIFT matches to each query ([M07] Eq. 4, [S08] II-D)."""
     options = LocaliseOptions(top_k, sequence, causal, panorama, _params(params))
     with frame_counter("localise") as tick:
-        report = localise_inputs(map_file, queries, options, png, on_frame=tick)
+        report = localise_inputs(map_file, expand_inputs(queries), options, png, on_frame=tick)
     if json and report.answers:
         print_json(report)
     elif report.answers:

@@ -1,0 +1,65 @@
+"""``imgnav explore --sim ... --record`` then ``imgnav eval explore RUN|MAP --world``: the same scores again."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+import pytest
+from cli_runner import assert_one_error_line, imgnav
+from synthetic import make_frames, write_session
+
+
+@pytest.fixture(scope="module")
+def recorded(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, object]]:
+    """A 3-stop frontier run in the lab, recorded and mapped; the folder and the --sim report."""
+    folder = tmp_path_factory.mktemp("explore")
+    result = imgnav("explore", "--sim", "lab", "--max-stops", "3", "--record", "RUN.mcap", "-o", "MAP.h5", "--json",
+                    cwd=folder)  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    return folder, json.loads(result.stdout)
+
+
+def test_eval_explore_run_gives_the_coverage_the_simulated_run_reported(recorded: tuple[Path, dict[str, object]]
+                                                                         ) -> None:  # fmt: skip
+    folder, report = recorded
+    assert report["record"] == "RUN.mcap" and report["frames_recorded"] == 3 * (3 + 8)
+    result = imgnav("eval", "explore", "RUN.mcap", "--world", "lab", "--json", cwd=folder)
+    assert result.returncode == 0, result.stderr
+    (run,) = json.loads(result.stdout)["runs"]
+    assert abs(run["coverage"] - report["coverage"]) <= 1e-9
+    assert abs(run["coverage_reachable"] - report["coverage_reachable"]) <= 1e-9
+    assert report["coverage"] < report["coverage_reachable"] <= 1.0
+    assert run["travelled_m"] == pytest.approx(report["travelled_m"], abs=0.05)
+    assert (run["stops"], run["nodes"], run["edges"], run["floor_views"]) == (3, 3, None, 9)
+    assert run["collisions"] == report["collisions"] == 0
+    assert (run["policy"], run["recorded_world"]) == ("frontier", "lab")
+
+
+def test_eval_explore_map_scores_the_recording_it_names(recorded: tuple[Path, dict[str, object]]) -> None:
+    folder, report = recorded
+    result = imgnav("eval", "explore", "MAP.h5", "--world", "lab", cwd=folder)
+    assert result.returncode == 0, result.stderr
+    assert "MAP.h5: 3 nodes, 2 edges; scored through RUN.mcap" in result.stdout
+    assert "reachable" in result.stdout and f"{report['coverage']:.1%}" in result.stdout
+
+
+def test_a_run_without_ground_truth_is_one_error_line(tmp_path: Path, recorded: tuple[Path, dict[str, object]]
+                                                      ) -> None:  # fmt: skip
+    bare = write_session(tmp_path / "bare.mcap", [dataclasses.replace(f, truth=None) for f in make_frames(4)])
+    line = assert_one_error_line(imgnav("eval", "explore", bare, "--world", "lab"))
+    assert "no ground truth" in line and "--record" in line
+    folder, _report = recorded
+    several = imgnav("eval", "explore", bare, folder / "RUN.mcap", "--world", "lab")
+    assert several.returncode == 3, several.stderr
+    assert "RUN.mcap" in several.stdout and several.stderr.count("error: ") == 1
+
+
+def test_a_map_without_a_recording_and_bad_usage_are_one_error_line(tmp_path: Path) -> None:
+    result = imgnav("explore", "--sim", "lab", "--max-stops", "1", "-o", tmp_path / "m.h5")
+    assert result.returncode == 0, result.stderr
+    line = assert_one_error_line(imgnav("eval", "explore", tmp_path / "m.h5", "--world", "lab"))
+    assert "no recording on disk" in line and "--record" in line
+    line = assert_one_error_line(imgnav("eval", "explore", tmp_path / "m.h5"))
+    assert "--world" in line
