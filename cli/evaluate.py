@@ -8,9 +8,9 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
-from imgnav.adapters.batch_files import expand_inputs
 from imgnav.adapters.config_files import load_robot_profile
 from imgnav.adapters.world_files import load_params
+from imgnav.api.batch import executor_for
 from imgnav.api.evaluate import (
     SegmentEval,
     eval_horizons_session,
@@ -25,8 +25,9 @@ from imgnav.params import Params
 from imgnav.perception.floor import FloorMethod
 from imgnav.session import RobotProfile
 
-from .options import JsonFlag, ParamsFile
-from .progress import frame_counter
+from .batch import counts_line, finish_batch, print_batch_summary
+from .options import Jobs, JsonFlag, ParamsFile
+from .progress import frame_counter, progress_bar
 from .render import out, print_json, print_problem
 
 app = typer.Typer(help="Score segmentation and horizons against ground truth.", no_args_is_help=True)
@@ -52,7 +53,8 @@ def _print_segment(result: SegmentEval) -> None:
 
 @app.command("segment")
 def segment_command(
-    sessions: Annotated[list[Path] | None, typer.Argument(help="Sessions with /ground_truth/floor_mask.")] = None,
+    sessions: Annotated[list[Path] | None, typer.Argument(help="Sessions with /ground_truth/floor_mask; globs are "
+                                                          "expanded.")] = None,
     images: Annotated[Path | None, typer.Option("--images", help="Folder of photos (with --masks).")] = None,
     masks: Annotated[Path | None, typer.Option("--masks", help="Folder of masks NAME.png, 255 = floor.")] = None,
     method: Method = FloorMethod.DEFAULT,
@@ -60,26 +62,30 @@ def segment_command(
     worst: Annotated[int, typer.Option("--worst", help="Write overlays of the N worst frames.")] = 0,
     worst_dir: Annotated[Path, typer.Option("--worst-dir", help="Folder for those overlays.")] = Path("out/worst"),
     params: ParamsFile = None,
+    jobs: Jobs = 1,
     json: JsonFlag = False,
 ) -> None:
-    """Per-frame and mean IoU, precision and recall; per-session (or per-clip) means."""
+    """Per-frame and mean IoU, precision and recall; per-session (or per-clip) means. One job per session."""
     options = SegmentOptions(method, _params(params), floor_views_only=not all_views)
-    with frame_counter("eval") as tick:
-        if sessions:
-            result = eval_segment_sessions(expand_inputs(sessions), options, worst_dir if worst else None, worst, tick)
-        elif images is not None and masks is not None:
-            result = eval_segment_images(images, masks, options, worst_dir if worst else None, worst, tick)
-        else:
-            msg = "pass a SESSION, or --images DIR and --masks DIR"
-            raise ConfigError(msg)
+    worst_out = worst_dir if worst else None
+    if sessions:
+        with progress_bar("eval", unit="input") as progress:
+            result = eval_segment_sessions(sessions, options, worst_out, worst, executor_for(jobs), progress)
+    elif images is not None and masks is not None:
+        with frame_counter("eval") as tick:
+            result = eval_segment_images(images, masks, options, worst_out, worst, tick)
+    else:
+        msg = "pass a SESSION, or --images DIR and --masks DIR"
+        raise ConfigError(msg)
     if json:
         print_json(result)
     else:
-        _print_segment(result)
-    for failure in result.failures:
-        print_problem("error", failure.message)
-    if result.failures:
-        raise typer.Exit(int(ExitCode.PARTIAL))
+        if result.scores or not result.jobs:  # a session batch that scored nothing: its error lines say why
+            _print_segment(result)
+        if len(result.jobs) > 1:
+            print_batch_summary(result.jobs)
+            print(counts_line(result.jobs))
+    finish_batch([f.message for f in result.failures], result.exit_code)
 
 
 @app.command("horizons")

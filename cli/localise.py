@@ -14,13 +14,15 @@ import typer
 from rich.table import Table
 
 from imgnav.adapters.batch_files import expand_inputs
-from imgnav.api.localise import LocaliseOptions, localise_inputs, plan_route
-from imgnav.errors import ExitCode
+from imgnav.api.batch import executor_for
+from imgnav.api.localise import LocaliseOptions, LocaliseReport, localise_inputs, plan_route
+from imgnav.api.localise_batch import localise_batch, runs_as_jobs
 
-from .options import JsonFlag, ParamsFile
+from .batch import counts_line, finish_batch, print_batch_summary
+from .options import Jobs, JsonFlag, ParamsFile
 from .perception import _params
-from .progress import frame_counter
-from .render import out, print_json, print_problem
+from .progress import frame_counter, progress_bar
+from .render import out, print_json
 
 MapArg = Annotated[Path, typer.Argument(help="A map from 'imgnav graph build'.", show_default=False)]
 TopK = Annotated[int, typer.Option("--top-k", min=1, help="Candidates listed per query.")]
@@ -36,37 +38,48 @@ class Weights(StrEnum):
 
 def localise_command(
     map_file: MapArg,
-    queries: Annotated[list[Path], typer.Argument(help="Query images, folders or MCAP sessions.", show_default=False)],
+    queries: Annotated[list[Path], typer.Argument(help="Query images, folders or MCAP sessions; globs are expanded.",
+                                                  show_default=False)],
     top_k: TopK = 5,
     sequence: Sequence = False,
     causal: Causal = False,
     panorama: Panorama = False,
     png: Annotated[Path | None, typer.Option("--png", help="Folder for query|match pictures ([S08] Fig. 8).")] = None,
     params: ParamsFile = None,
+    jobs: Jobs = 1,
     json: JsonFlag = False,
 ) -> None:
     """The stored image (and node) with most verified SIFT matches to each query ([M07] Eq. 4, [S08] II-D)."""
     options = LocaliseOptions(top_k, sequence, causal, panorama, _params(params))
-    with frame_counter("localise") as tick:
-        report = localise_inputs(map_file, expand_inputs(queries), options, png, on_frame=tick)
+    inputs = expand_inputs(queries)
+    if runs_as_jobs(inputs, options):
+        with progress_bar("localise", unit="input") as progress:
+            report = localise_batch(map_file, inputs, options, png, executor_for(jobs), progress)
+    else:
+        with frame_counter("localise") as tick:
+            report = localise_inputs(map_file, inputs, options, png, on_frame=tick)
     if json and report.answers:
         print_json(report)
     elif report.answers:
-        table = Table("query", "node", "stored image", "score", "matches", "top candidates", title=f"{report.mode}")
-        for a in report.answers:
-            cands = ", ".join(f"{c.node}:{c.score}" for c in a.candidates)
-            node = str(a.node) if a.localised else f"not localised ({a.score})"
-            table.add_row(a.query, node, a.frame_id or "-", str(a.score), str(a.matches), cands)
-        out.print(table)
-        done = sum(a.localised for a in report.answers)
-        print(f"{done} of {len(report.answers)} queries localised; median {report.median_latency_ms:.1f} ms "
-              "per query after feature extraction")  # fmt: skip
-        if report.pictures:
-            print(f"wrote {len(report.pictures)} pictures to {png}")
-    for failure in report.failures:
-        print_problem("error", failure.message)
-    if report.failures:
-        raise typer.Exit(int(ExitCode.PARTIAL if report.answers else ExitCode.BAD_INPUT))
+        _print_answers(report, png)
+    if report.jobs and not json:
+        print_batch_summary(report.jobs)
+        print(counts_line(report.jobs))
+    finish_batch([f.message for f in report.failures], report.exit_code)
+
+
+def _print_answers(report: LocaliseReport, png: Path | None) -> None:
+    table = Table("query", "node", "stored image", "score", "matches", "top candidates", title=f"{report.mode}")
+    for a in report.answers:
+        cands = ", ".join(f"{c.node}:{c.score}" for c in a.candidates)
+        node = str(a.node) if a.localised else f"not localised ({a.score})"
+        table.add_row(a.query, node, a.frame_id or "-", str(a.score), str(a.matches), cands)
+    out.print(table)
+    done = sum(a.localised for a in report.answers)
+    print(f"{done} of {len(report.answers)} queries localised; median {report.median_latency_ms:.1f} ms "
+          "per query after feature extraction")  # fmt: skip
+    if report.pictures:
+        print(f"wrote {len(report.pictures)} pictures to {png}")
 
 
 def plan_command(

@@ -9,13 +9,16 @@ from pathlib import Path
 
 import numpy as np
 
+from imgnav.adapters.batch_files import expand_inputs, input_bytes
 from imgnav.adapters.frame_sources import InputFailure
 from imgnav.adapters.image_files import list_images, read_image, write_image
 from imgnav.adapters.map_store import load_map
 from imgnav.adapters.mcap import open_session
 from imgnav.adapters.pose_table import read_pose_lines
+from imgnav.api.batch import Executor, Job, JobOutput, JobStatus
+from imgnav.api.batch_runner import JobRow, Progress, run_batch
 from imgnav.api.perception import HorizonOptions, OnFrame, SegmentOptions, group_stops, polar_items
-from imgnav.errors import ImgnavError, InputError
+from imgnav.errors import ExitCode, ImgnavError, InputError
 from imgnav.evaluation.masks import MaskScore, MaskSummary, score_mask, summarise_masks
 from imgnav.evaluation.ranges import match_frontiers, range_errors, restricted_to, visible_truth
 from imgnav.evaluation.relpose import (
@@ -46,10 +49,22 @@ class SegmentEval:
     scores: tuple[MaskScore, ...]
     failures: tuple[InputFailure, ...]
     worst: tuple[Path, ...]  # overlays of the worst frames, when asked for
+    jobs: tuple[JobRow, ...] = ()  # sessions: one row per session (its job)
+    exit_code: ExitCode = ExitCode.OK
 
 
-def _worst_overlays(out: Path | None, count: int, scored: list[tuple[MaskScore, Frame, np.ndarray, np.ndarray]]
-                    ) -> tuple[Path, ...]:  # fmt: skip
+_Kept = tuple[MaskScore, Frame, np.ndarray, np.ndarray]  # a score, its frame, (H, W) bool mask and truth
+
+
+@dataclass(frozen=True, slots=True)
+class _SessionScores:
+    """One session's job: its frames' scores, and the frames a --worst picture may need."""
+
+    scores: tuple[MaskScore, ...]
+    kept: tuple[_Kept, ...]
+
+
+def _worst_overlays(out: Path | None, count: int, scored: list[_Kept]) -> tuple[Path, ...]:
     if out is None or count <= 0:
         return ()
     paths: list[Path] = []
@@ -62,24 +77,58 @@ def _worst_overlays(out: Path | None, count: int, scored: list[tuple[MaskScore, 
 
 
 def eval_segment_sessions(sessions: list[Path], options: SegmentOptions, worst_out: Path | None = None,
-                          worst: int = 0, on_frame: OnFrame | None = None) -> SegmentEval:  # fmt: skip
-    """Score several sessions together: the summary's clips are the sessions."""
+                          worst: int = 0, executor: Executor | None = None,
+                          on_progress: Progress | None = None) -> SegmentEval:  # fmt: skip
+    """Score several sessions together, one job each: the summary's clips are the sessions.
+
+    Args:
+        sessions: MCAP sessions with ``/ground_truth/floor_mask``; globs are expanded.
+        options: the segmentation to score.
+        worst_out: folder for overlays of the ``worst`` lowest-IoU frames (None: none).
+        worst: how many worst frames to draw.
+        executor: where the jobs run (default: in process).
+        on_progress: (sessions finished, all sessions) after each.
+
+    Returns:
+        The summary over every scored session's frames, in input order (whatever the executor);
+        a session that fails (damaged, no true masks) adds a failure and a failed row, no scores.
+    """
+    keep = worst if worst_out is not None else 0
+    jobs = [Job(str(path), _score_session, (path, options, keep), cost=float(input_bytes(path)))
+            for path in expand_inputs(sessions)]  # fmt: skip
+    batch = run_batch(jobs, executor, on_progress=on_progress)
     scores: list[MaskScore] = []
-    kept: list[tuple[MaskScore, Frame, np.ndarray, np.ndarray]] = []
+    kept: list[_Kept] = []
     clip_of_frame: dict[str, str] = {}
-    for session in sessions:
-        for score, frame, mask, truth in _session_scores(session, options, on_frame):
-            key = f"{session.stem}/{score.frame_id}"
+    for result in batch.results:
+        if result.status is not JobStatus.DONE:
+            continue
+        clip = Path(result.source).stem
+        for score in result.value.scores:
+            key = f"{clip}/{score.frame_id}"
             scores.append(MaskScore(key, score.iou, score.precision, score.recall))
-            clip_of_frame[key] = session.stem
-            if worst_out is not None:
-                kept.append((score, frame, mask, truth))
+            clip_of_frame[key] = clip
+        kept.extend(result.value.kept)
     summary = summarise_masks(scores, clip=lambda fid: clip_of_frame[fid])
-    return SegmentEval(str(options.method), summary, tuple(scores), (), _worst_overlays(worst_out, worst, kept))
+    failures = tuple(InputFailure(r.source, line) for r in batch.results for line in r.messages)
+    return SegmentEval(str(options.method), summary, tuple(scores), failures, _worst_overlays(worst_out, worst, kept),
+                       batch.rows(), batch.exit_code)  # fmt: skip
 
 
-def _session_scores(session: Path, options: SegmentOptions, on_frame: OnFrame | None
-                    ) -> Iterator[tuple[MaskScore, Frame, np.ndarray, np.ndarray]]:  # fmt: skip
+def _score_session(session: Path, options: SegmentOptions, worst: int) -> JobOutput:
+    """One session's job (module-level: it pickles): its scores and its ``worst`` lowest-IoU frames."""
+    scores: list[MaskScore] = []
+    kept: list[_Kept] = []
+    for score, frame, mask, truth in _session_scores(session, options):
+        scores.append(score)
+        if worst > 0:
+            kept.append((score, Frame(frame.frame_id, frame.stamp_ns, frame.image), mask, truth))
+    # the batch's worst frames are among each session's worst (a stable sort keeps the ties' order)
+    lowest = tuple(sorted(kept, key=lambda t: t[0].iou)[:worst])
+    return JobOutput(len(scores), (), _SessionScores(tuple(scores), lowest))
+
+
+def _session_scores(session: Path, options: SegmentOptions) -> Iterator[_Kept]:
     model: FloorModel | None = None
     found = False
     for frame in open_session(session, options.selection).frames():
@@ -90,8 +139,6 @@ def _session_scores(session: Path, options: SegmentOptions, on_frame: OnFrame | 
                                options.method)  # fmt: skip
         model = result.model
         found = True
-        if on_frame is not None:
-            on_frame(frame.frame_id)
         yield score_mask(result.mask, truth, frame.frame_id), frame, result.mask, truth
     if not found:
         msg = f"{session}: no frame has a true floor mask (/ground_truth/floor_mask); record with 'imgnav sim record'"
@@ -103,7 +150,7 @@ def eval_segment_images(images: Path, masks: Path, options: SegmentOptions, wors
     """Score photos against labelled masks (MASKS/NAME.png, 255 = floor), each photo on its own."""
     scores: list[MaskScore] = []
     failures: list[InputFailure] = []
-    kept: list[tuple[MaskScore, Frame, np.ndarray, np.ndarray]] = []
+    kept: list[_Kept] = []
     for path in list_images(images):
         try:
             photo = read_image(path)
@@ -122,10 +169,9 @@ def eval_segment_images(images: Path, masks: Path, options: SegmentOptions, wors
             kept.append((score, Frame(path.stem, 0, photo.image), result.mask, truth))
         if on_frame is not None:
             on_frame(path.stem)
-    summary = summarise_masks(scores)
-    return SegmentEval(
-        str(options.method), summary, tuple(scores), tuple(failures), _worst_overlays(worst_out, worst, kept)
-    )
+    code = ExitCode.PARTIAL if failures else ExitCode.OK
+    return SegmentEval(str(options.method), summarise_masks(scores), tuple(scores), tuple(failures),
+                       _worst_overlays(worst_out, worst, kept), exit_code=code)  # fmt: skip
 
 
 @dataclass(frozen=True, slots=True)

@@ -15,7 +15,8 @@ from imgnav.adapters.image_files import write_image
 from imgnav.adapters.map_store import load_index, load_map
 from imgnav.adapters.mcap import open_session
 from imgnav.adapters.pose_table import read_truth_list
-from imgnav.errors import InputError, LocalisationError, MappingError
+from imgnav.api.batch_runner import JobRow
+from imgnav.errors import ExitCode, InputError, LocalisationError, MappingError
 from imgnav.graph.draw import draw_map
 from imgnav.graph.model import Features, MapGraph
 from imgnav.graph.plan import Planner, Route, station_nodes
@@ -63,6 +64,8 @@ class LocaliseReport:
     failures: tuple[InputFailure, ...]
     pictures: tuple[Path, ...]
     mode: str
+    jobs: tuple[JobRow, ...] = ()  # several inputs (``localise_batch``): one row per input
+    exit_code: ExitCode = ExitCode.OK  # 3 some queries failed but others were answered, 1 none answered
 
     @property
     def median_latency_ms(self) -> float:
@@ -148,11 +151,17 @@ def localise_inputs(map_path: Path, inputs: list[Path], options: LocaliseOptions
     In a session only the zero-tilt frames are queries (the map holds zero-tilt panoramas).
     """
     opts = options or LocaliseOptions()
-    loc = open_localiser(map_path, opts.params)
-    queries, failures = _localise(loc, inputs, opts, on_frame)
+    return localise_with(open_localiser(map_path, opts.params), map_path, inputs, opts, png_dir, on_frame)
+
+
+def localise_with(loc: Localiser, map_path: Path, inputs: list[Path], options: LocaliseOptions,
+                  png_dir: Path | None = None, on_frame: OnFrame | None = None) -> LocaliseReport:  # fmt: skip
+    """:func:`localise_inputs` with the map already open (``loc``, read from ``map_path``)."""
+    queries, failures = _localise(loc, inputs, options, on_frame)
     answers = tuple(_answer(q) for q in queries)
-    pictures = _pictures(loc.graph, queries, png_dir, opts.params) if png_dir is not None else ()
-    return LocaliseReport(map_path, answers, tuple(failures), pictures, _mode(opts))
+    pictures = _pictures(loc.graph, queries, png_dir, options.params) if png_dir is not None else ()
+    code = ExitCode.OK if not failures else ExitCode.PARTIAL if answers else ExitCode.BAD_INPUT
+    return LocaliseReport(map_path, answers, tuple(failures), pictures, _mode(options), exit_code=code)
 
 
 @dataclass(frozen=True, slots=True)
@@ -387,5 +396,5 @@ def plan_route(map_path: Path, start: str, goal: str, weights: str = "s08", para
 
 
 __all__ = ["LocaliseEval", "LocaliseOptions", "LocaliseReport", "PlanReport", "QueryAnswer", "average_precision",
-           "eval_localise", "localise_inputs", "open_localiser", "plan_route"]  # fmt: skip
+           "eval_localise", "localise_inputs", "localise_with", "open_localiser", "plan_route"]  # fmt: skip
 
