@@ -15,7 +15,8 @@ CalibTopic = Annotated[str | None, typer.Option("--calib-topic", help="CameraInf
 OdomTopic = Annotated[str | None, typer.Option("--odom-topic", help="Odometry topic (default: by type, else /tf).")]
 HeadTopic = Annotated[str | None, typer.Option("--head-topic", help="JointState topic with pan/tilt.")]
 ParamsFile = Annotated[
-    Path | None, typer.Option("--params", help="TOML of stage parameters ([floor], [horizon], [frontier]...).")
+    Path | None,
+    typer.Option("--params", help="TOML of stage parameters, one table per stage (floor, horizon, explore, ...)."),
 ]
 Exposure = Annotated[float, typer.Option("--exposure", help="Global exposure gain (lighting change).")]
 Noise = Annotated[float, typer.Option("--noise", help="Gaussian pixel noise, 8-bit units.")]

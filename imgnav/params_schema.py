@@ -42,6 +42,9 @@ def _value(current: Any, value: object, key: str, source: str) -> Any:
     elif isinstance(current, float):
         if isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value):
             return float(value)
+    elif isinstance(current, str):
+        if isinstance(value, str):
+            return value
     elif isinstance(current, tuple) and isinstance(value, list) and all(isinstance(v, int | float) for v in value):
         return tuple(float(v) for v in value)
     msg = f"{source}: '{key}' must be like {current!r}, got {describe(value)}"

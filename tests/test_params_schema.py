@@ -23,6 +23,12 @@ def test_fields_replaced_and_degrees_converted() -> None:
     assert p.horizon == Params().horizon  # untouched stages keep their defaults
 
 
+def test_string_fields_take_strings_only() -> None:
+    assert params_from_dict({"explore": {"backtrack": "servo"}}, "x").explore.backtrack == "servo"
+    with pytest.raises(ConfigError, match="'explore.backtrack' must be like 'odometry', got"):
+        params_from_dict({"explore": {"backtrack": 3}}, "x")
+
+
 def test_capture_pans_in_degrees() -> None:
     p = params_from_dict({"capture": {"floor_pans_deg": [-45, 0, 45]}}, "x")
     assert p.capture.floor_pans_rad == pytest.approx(tuple(math.radians(a) for a in (-45, 0, 45)))
