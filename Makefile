@@ -30,8 +30,10 @@ typecheck: $(STAMP)
 contracts: $(STAMP)
 	$(BIN)/lint-imports
 
+# two worker processes (the CI machine's 2 cores); a test file stays on one worker, so its
+# module fixtures (maps built from the sample runs) are built once
 pytest: $(STAMP)
-	$(BIN)/pytest -q
+	$(BIN)/pytest -q -n 2 --dist loadfile
 
 test: lint typecheck contracts pytest
 

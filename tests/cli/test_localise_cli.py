@@ -44,6 +44,7 @@ def test_lab_query_recall(lab_map: Path, flags: tuple[str, ...], target: float) 
     assert 0.0 < result["pr_auc"] <= 1.0
 
 
+@SLOW  # about a minute: a map of the arena run, then all 296 lab queries
 def test_a_wrong_map_scores_badly(tmp_path: Path) -> None:
     """The evaluation can fail: the arena map does not know the lab."""
     run = tmp_path / "aibo-arena.mcap"
