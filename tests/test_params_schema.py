@@ -25,7 +25,7 @@ def test_fields_replaced_and_degrees_converted() -> None:
 
 def test_string_fields_take_strings_only() -> None:
     assert params_from_dict({"explore": {"backtrack": "servo"}}, "x").explore.backtrack == "servo"
-    with pytest.raises(ConfigError, match="'explore.backtrack' must be like 'odometry', got"):
+    with pytest.raises(ConfigError, match=r"'explore\.backtrack' must be like 'odometry', got"):
         params_from_dict({"explore": {"backtrack": 3}}, "x")
 
 
