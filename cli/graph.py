@@ -6,7 +6,6 @@ calibration); 3 a session is damaged (run ``imgnav session recover``).
 
 from __future__ import annotations
 
-import math
 from enum import StrEnum
 from pathlib import Path
 from typing import Annotated, Any
@@ -16,7 +15,7 @@ from rich.table import Table
 
 from imgnav.adapters.batch_files import expand_inputs
 from imgnav.adapters.config_files import load_calibration
-from imgnav.api.graph import BuildOptions, build_map, export_map, inspect_map
+from imgnav.api.graph import BuildOptions, build_map, export_map, format_stat, inspect_map
 
 from .options import JsonFlag, ParamsFile
 from .perception import _params
@@ -86,21 +85,10 @@ def inspect_command(
         return
     table = Table("quantity", "value", title=str(map_file))
     for key, value in report.stats.items():
-        table.add_row(key, _fmt(value))
+        table.add_row(key, format_stat(value))
     out.print(table)
     for picture in report.pictures:
         print(f"wrote {picture}")
-
-
-def _fmt(value: Any) -> str:
-    if isinstance(value, float):
-        return "-" if math.isnan(value) else f"{value:.3g}"
-    if isinstance(value, dict):
-        return ", ".join(f"{k} {_fmt(v)}" for k, v in value.items())
-    if isinstance(value, list | tuple):
-        shown = ", ".join(_fmt(v) for v in value[:12])
-        return shown + (f" ... ({len(value)})" if len(value) > 12 else "")
-    return str(value)
 
 
 @app.command("export")

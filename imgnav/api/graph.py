@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import time
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
@@ -214,5 +215,20 @@ def export_map(path: Path, fmt: str, output: Path | None = None) -> Path:
     return EXPORTERS[fmt](load_map(path), target)
 
 
-__all__ = ["BuildOptions", "BuildReport", "InspectReport", "build_graph", "build_map", "export_map", "growth_table",
-           "inspect_map", "params_json"]  # fmt: skip
+
+def format_stat(value: Any) -> str:
+    """One map statistic as table text: floats to 3 significant digits, NaN and None as "-", lists cut at 12."""
+    if value is None:
+        return "-"
+    if isinstance(value, float):
+        return "-" if math.isnan(value) else f"{value:.3g}"
+    if isinstance(value, dict):
+        return ", ".join(f"{k} {format_stat(v)}" for k, v in value.items())
+    if isinstance(value, list | tuple):
+        shown = ", ".join(format_stat(v) for v in value[:12])
+        return shown + (f" ... ({len(value)})" if len(value) > 12 else "")
+    return str(value)
+
+
+__all__ = ["BuildOptions", "BuildReport", "InspectReport", "build_graph", "build_map", "export_map", "format_stat",
+           "growth_table", "inspect_map", "params_json"]  # fmt: skip

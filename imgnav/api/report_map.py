@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -12,6 +10,7 @@ from imgnav.adapters.map_store import load_map
 from imgnav.adapters.mcap import open_session
 from imgnav.adapters.world_files import load_world
 from imgnav.api.evaluate import eval_relpose
+from imgnav.api.graph import format_stat
 from imgnav.api.report_model import OnStep, Picture, ReportOptions, Section, SectionKind, Table, safe_name
 from imgnav.errors import ImgnavError, NoRouteError
 from imgnav.graph.draw import draw_map
@@ -24,19 +23,6 @@ from imgnav.sim.topdown import MapLayers
 from imgnav.sim.topdown import draw_map as draw_world
 
 ROUTE_TRIES = 50  # far-apart node pairs tried before giving up on a route (pairs in other components fail)
-
-
-def _fmt(value: Any) -> str:
-    if value is None:
-        return "-"
-    if isinstance(value, float):
-        return "-" if math.isnan(value) else f"{value:.3g}"
-    if isinstance(value, dict):
-        return ", ".join(f"{k} {_fmt(v)}" for k, v in value.items())
-    if isinstance(value, list | tuple):
-        shown = ", ".join(_fmt(v) for v in value[:12])
-        return shown + (f" ... ({len(value)})" if len(value) > 12 else "")
-    return str(value)
 
 
 def _source_odometry(graph: MapGraph, notes: list[str]) -> list[Pose2D]:
@@ -127,7 +113,7 @@ def _relpose_section(path: Path, graph: MapGraph, worst: int) -> list[Section]:
             ("scale error median", f"{s.median_abs_scale_m * 100:.1f} cm ({s.median_rel_scale:.1%})"),
             ("edges without truth", str(result.unmatched_edges)))  # fmt: skip
     bad = sorted(result.edges, key=lambda e: -e.rotation_deg)[:worst]
-    worst_rows = tuple((f"{e.a}-{e.b}", e.kind, str(e.inliers), f"{e.rotation_deg:.2f}", _fmt(e.direction_deg),
+    worst_rows = tuple((f"{e.a}-{e.b}", e.kind, str(e.inliers), f"{e.rotation_deg:.2f}", format_stat(e.direction_deg),
                         f"{e.scale_m * 100:.1f}") for e in bad)  # fmt: skip
     tables = (Table(("score", "value"), rows, f"as 'imgnav eval relpose {path.name} --truth {runs[0].name}'"),
               Table(("edge", "kind", "inliers", "rotation error deg", "direction error deg", "scale error cm"),
@@ -143,7 +129,7 @@ def map_sections(path: Path, opts: ReportOptions, step: OnStep) -> list[Section]
     notes: list[str] = []
     pictures = _map_pictures(path, graph, notes)
     stats = graph_stats(graph)
-    table = Table(("quantity", "value"), tuple((k, _fmt(v)) for k, v in stats.items()),
+    table = Table(("quantity", "value"), tuple((k, format_stat(v)) for k, v in stats.items()),
                   f"as 'imgnav graph inspect {path.name}'")  # fmt: skip
     sources = ", ".join(graph.sources) or "-"
     summary = f"{stats['nodes']} nodes, {stats['edges']} edges, builder {graph.builder}"
