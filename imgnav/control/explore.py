@@ -19,7 +19,6 @@ import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from enum import StrEnum
-from itertools import pairwise
 
 import numpy as np
 
@@ -31,18 +30,24 @@ from imgnav.control.explore_frontier import (
     free_distance_m,
     seen_range_m,
 )
+from imgnav.control.explore_route import (
+    FOLLOWERS,
+    RouteFollower,
+    RouteOutcome,
+    follow_route,
+    relative_pose,
+    servo_route,
+)
 from imgnav.control.explore_stop import Observation, observe
-from imgnav.control.robot import Motion, Robot
-from imgnav.control.servo import Servo
+from imgnav.control.robot import Robot
 from imgnav.errors import ConfigError, NoRouteError
 from imgnav.graph.build import SequenceBuilder, Stop
-from imgnav.graph.features import SiftExtractor
 from imgnav.graph.model import EdgeKind, MapGraph
 from imgnav.graph.plan import Planner
 from imgnav.params import Params
 from imgnav.perception.floor import FloorModel, segment_floor
 from imgnav.perception.horizon import polar_from_mask
-from imgnav.session import CameraCalibration, Frame, HeadAngles, Pose2D
+from imgnav.session import HeadAngles, Pose2D
 
 
 class ExplorePolicy(StrEnum):
@@ -82,113 +87,7 @@ class ExploreResult:
     policy: ExplorePolicy
 
 
-@dataclass(frozen=True, slots=True)
-class RouteOutcome:
-    """What following a route did."""
-
-    reached: bool
-    bumped: bool
-    driven_m: float
-    failed_leg: tuple[int, int] | None = None  # the (from, to) nodes of the leg it gave up on
-
-
-RouteFollower = Callable[[Robot, MapGraph, Sequence[int], Params], RouteOutcome]
 OnStop = Callable[[ExploreStop, int], None]  # each stop as it is made, with the frontiers still open
-
-
-def follow_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Params) -> RouteOutcome:
-    """Go to each node of ``route`` after the first in turn on odometry alone: face it, drive straight there.
-
-    Moves are at most ``capture.stop_spacing_m``; on a bump it backs off ``explore.back_off_m`` and
-    gives up.
-
-    Args:
-        robot: the robot.
-        graph: the map; the route's nodes carry their odometry poses.
-        route: node ids, the robot's current node first.
-        params: step length and back-off.
-    """
-    step, driven = params.capture.stop_spacing_m, 0.0
-    for start, node in pairwise(route):
-        waypoint = graph.nodes[node].odom
-        if waypoint is None:
-            continue
-        pose = robot.odometry()
-        dx, dy = waypoint.x_m - pose.x_m, waypoint.y_m - pose.y_m
-        distance = math.hypot(dx, dy)
-        if distance < 1e-3:
-            continue
-        robot.turn(_wrap(math.atan2(dy, dx) - pose.yaw_rad))
-        while distance > 1e-3:
-            leg = min(step, distance)
-            motion = robot.move(leg)
-            driven += leg
-            if motion.bumped:
-                robot.move(-params.explore.back_off_m)
-                return RouteOutcome(False, True, driven + params.explore.back_off_m, (start, node))
-            distance -= leg
-    return RouteOutcome(True, False, driven)
-
-
-class _Metered:
-    """A robot that adds up the distance it is asked to drive and whether it bumped."""
-
-    def __init__(self, robot: Robot) -> None:
-        self.robot, self.driven_m, self.bumped = robot, 0.0, False
-
-    @property
-    def calibration(self) -> CameraCalibration:
-        return self.robot.calibration
-
-    def capture(self, pan_rad: float, tilt_rad: float) -> Frame:
-        return self.robot.capture(pan_rad, tilt_rad)
-
-    def move(self, distance_m: float) -> Motion:
-        motion = self.robot.move(distance_m)
-        self.driven_m += abs(distance_m)
-        self.bumped |= motion.bumped
-        return motion
-
-    def turn(self, angle_rad: float) -> Motion:
-        return self.robot.turn(angle_rad)
-
-    def odometry(self) -> Pose2D:
-        return self.robot.odometry()
-
-    def stop(self) -> None:
-        self.robot.stop()
-
-
-def servo_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Params) -> RouteOutcome:
-    """[S08] II-D: look-and-move visual servoing to each node of ``route`` after the first in turn.
-
-    Each waypoint is reached by :meth:`Servo.to_node` (P3P on the map's triangulated views, the
-    pose guess carried by odometry from the node's stored odometry pose); intermediate waypoints
-    with ``servo.via_tolerance_m``, the last with ``servo.tolerance_m``. The first waypoint the
-    servo cannot reach ends the route (not reached; the caller makes a stop where the robot is).
-    """
-    metered = _Metered(robot)
-    servo = Servo(graph, SiftExtractor(params.features), params)
-    for k, (start, node) in enumerate(pairwise(route), start=2):
-        stored = graph.nodes[node].odom
-        if stored is None:
-            continue
-        guess = relative_pose(stored, robot.odometry())
-        tolerance = params.servo.tolerance_m if k == len(route) else params.servo.via_tolerance_m
-        result = servo.to_node(metered, node, guess, tolerance)
-        if not result.reached:
-            return RouteOutcome(False, metered.bumped, metered.driven_m, (start, node))
-    return RouteOutcome(True, metered.bumped, metered.driven_m)
-
-
-def relative_pose(frame: Pose2D, pose: Pose2D) -> Pose2D:
-    """``pose`` expressed in the robot frame at ``frame`` (both odometry poses)."""
-    dx, dy = pose.x_m - frame.x_m, pose.y_m - frame.y_m
-    c, s = math.cos(frame.yaw_rad), math.sin(frame.yaw_rad)
-    return Pose2D(c * dx + s * dy, -s * dx + c * dy, _wrap(pose.yaw_rad - frame.yaw_rad))
-
-
-FOLLOWERS: dict[str, RouteFollower] = {"odometry": follow_route, "servo": servo_route}
 
 
 def _wrap(angle_rad: float) -> float:
