@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from imgnav import __version__
+from imgnav.adapters.frame_sources import InputFailure
 from imgnav.adapters.map_store import map_info, save_map
 from imgnav.adapters.mcap import open_session
 from imgnav.adapters.recording_robot import RecordingRobot, command_bumped, read_commands
@@ -185,14 +186,6 @@ class MapSummary:
 
 
 @dataclass(frozen=True, slots=True)
-class InputFailure:
-    """An input ``eval explore`` could not score, and why (one line)."""
-
-    path: Path
-    message: str
-
-
-@dataclass(frozen=True, slots=True)
 class ExploreEvaluation:
     """``eval explore RUN|MAP...``: the scored runs, the maps, the inputs that failed."""
 
@@ -238,7 +231,7 @@ def eval_explore_files(inputs: list[Path], world: str, params: Params | None = N
         except ImgnavError as err:
             if len(inputs) == 1:
                 raise
-            failures.append(InputFailure(path, str(err)))
+            failures.append(InputFailure(str(path), str(err)))
     return ExploreEvaluation(tuple(runs), tuple(maps), tuple(failures), p)
 
 
