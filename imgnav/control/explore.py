@@ -35,7 +35,6 @@ from imgnav.control.explore_route import (
     RouteFollower,
     RouteOutcome,
     follow_route,
-    relative_pose,
     servo_route,
 )
 from imgnav.control.explore_stop import Observation, observe
@@ -88,10 +87,6 @@ class ExploreResult:
 
 
 OnStop = Callable[[ExploreStop, int], None]  # each stop as it is made, with the frontiers still open
-
-
-def _wrap(angle_rad: float) -> float:
-    return math.remainder(angle_rad, math.tau)
 
 
 class _Run:
@@ -312,4 +307,4 @@ def explore(robot: Robot, params: Params | None = None, policy: ExplorePolicy = 
 
 
 __all__ = ["FOLLOWERS", "ExploreEnd", "ExplorePolicy", "ExploreResult", "ExploreStop", "OnStop", "RouteFollower",
-           "RouteOutcome", "explore", "follow_route", "relative_pose", "servo_route"]
+           "RouteOutcome", "explore", "follow_route", "servo_route"]

@@ -14,8 +14,9 @@ from itertools import pairwise
 
 from imgnav.control.robot import Motion, Robot
 from imgnav.control.servo import Servo
+from imgnav.control.servo_geometry import pose_from_relative, wrap
 from imgnav.graph.features import SiftExtractor
-from imgnav.graph.model import MapGraph
+from imgnav.graph.model import MapGraph, RelativePose
 from imgnav.params import Params
 from imgnav.session import CameraCalibration, Frame, Pose2D
 
@@ -55,7 +56,7 @@ def follow_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Pa
         distance = math.hypot(dx, dy)
         if distance < 1e-3:
             continue
-        robot.turn(_wrap(math.atan2(dy, dx) - pose.yaw_rad))
+        robot.turn(wrap(math.atan2(dy, dx) - pose.yaw_rad))
         while distance > 1e-3:
             leg = min(step, distance)
             motion = robot.move(leg)
@@ -110,7 +111,7 @@ def servo_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Par
         stored = graph.nodes[node].odom
         if stored is None:
             continue
-        guess = relative_pose(stored, robot.odometry())
+        guess = pose_from_relative(RelativePose.between(stored, robot.odometry()))
         tolerance = params.servo.tolerance_m if k == len(route) else params.servo.via_tolerance_m
         result = servo.to_node(metered, node, guess, tolerance)
         if not result.reached:
@@ -118,18 +119,7 @@ def servo_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Par
     return RouteOutcome(True, metered.bumped, metered.driven_m)
 
 
-def relative_pose(frame: Pose2D, pose: Pose2D) -> Pose2D:
-    """``pose`` expressed in the robot frame at ``frame`` (both odometry poses)."""
-    dx, dy = pose.x_m - frame.x_m, pose.y_m - frame.y_m
-    c, s = math.cos(frame.yaw_rad), math.sin(frame.yaw_rad)
-    return Pose2D(c * dx + s * dy, -s * dx + c * dy, _wrap(pose.yaw_rad - frame.yaw_rad))
-
-
 FOLLOWERS: dict[str, RouteFollower] = {"odometry": follow_route, "servo": servo_route}
 
 
-def _wrap(angle_rad: float) -> float:
-    return math.remainder(angle_rad, math.tau)
-
-
-__all__ = ["FOLLOWERS", "RouteFollower", "RouteOutcome", "follow_route", "relative_pose", "servo_route"]
+__all__ = ["FOLLOWERS", "RouteFollower", "RouteOutcome", "follow_route", "servo_route"]
