@@ -194,6 +194,7 @@ def test_goto_an_image_is_the_node_it_localises_to(arena_map: tuple[Path, dict[i
     assert goal_node("7", graph, Localiser(graph, load_index(map_file), Params()))[0] == 7
 
 
+@pytest.mark.slow  # live and timing-dependent: under a loaded 2-core CI it failed once in four runs (see the note)
 def test_drive_home_docks_at_the_station_and_saves_the_learned_weights(
         served_arena: Served, arena_map: tuple[Path, dict[int, Pose2D]], tmp_path: Path) -> None:  # fmt: skip
     port, camera, calib, process = served_arena
