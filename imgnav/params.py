@@ -26,7 +26,13 @@ class CaptureParams:
 
     floor_tilt_rad: float = math.radians(30.0)  # [S08] Fig. 3: floor view tilted down
     floor_pans_rad: tuple[float, ...] = (math.radians(-50.0), 0.0, math.radians(50.0))  # cover the front
+    # exploration's first stop looks all round (the head's +-170 deg), so what lies behind the start is a frontier too
+    first_stop_pans_rad: tuple[float, ...] = tuple(math.radians(a) for a in (-165.0, -110.0, -55.0, 0.0, 55.0, 110.0, 165.0))
     panorama_pans: int = 8  # [S08] II-C: zero-tilt panorama, 8 x 45 deg
+    # a side whose outermost floor view sees free floor this far at its edge gets another view beyond it
+    # (a junction or an open side: without it the way on is never a frontier); 0 = off
+    look_around_m: float = 0.0
+    look_around_step_rad: float = math.radians(55.0)  # ...that many degrees further out, up to the first stop's pans
     stop_spacing_m: float = 0.50  # [S08] Alg. 1: stop every 0.5 m to capture
 
 
@@ -260,6 +266,39 @@ class ExploreParams:
 
 
 @dataclass(frozen=True, slots=True)
+class ParallaxParams:
+    """Floor or not from motion: the ground plane's parallax between two stops' floor views.
+
+    Used by exploration to learn a floor of a new material that the colour model rejects
+    (:mod:`imgnav.perception.parallax`). Not from a paper; chosen on the simulator's lab (a rug) and
+    corridor-t (vinyl after oak) at 320 x 240, where the pixel sizes below apply.
+    """
+
+    learn_new_floor: bool = True  # off: exploration uses the colour model alone ([S08] II-A)
+    min_baseline_m: float = 0.25  # the earlier view must lie this far back at least (too little parallax below)...
+    max_baseline_m: float = 0.80  # ...and no farther (too little overlap, too much odometry drift)
+    max_view_turn_rad: float = math.radians(30.0)  # the two views' headings (robot yaw + pan) at most this apart
+    heading_search_rad: float = math.radians(4.0)  # odometry heading error searched (+-) by aligning the known floor
+    heading_step_rad: float = math.radians(0.5)  # ...in steps of this
+    blur_sigma_px: float = 0.5  # both views blurred first
+    window_px: int = 9  # local normalised cross-correlation window
+    shift_px: int = 1  # each correlation is the best over the warp shifted this far along x or y (odometry slack)
+    min_std: float = 2.0  # grey-level std a window needs to count as textured
+    align_min_std: float = 6.0  # ...and to take part in the heading search
+    on_ncc: float = 0.7  # on the ground: the ground plane's correlation reaches this...
+    on_margin: float = 0.2  # ...beating a wall at the boundary and the plane at infinity by this much
+    off_ncc: float = 0.4  # off the ground: a window the ground plane explains worse than this...
+    off_min_std: float = 6.0  # ...with at least this grey-level std (fainter texture's correlation is noise)
+    region_gap_m: float = 0.15  # the region tested starts this far beyond each column's floor boundary...
+    region_max_range_m: float = 1.6  # ...and ends at this ground range
+    cell_px: int = 16  # evidence is counted in cells this size
+    cell_min_pixels: int = 15  # a cell with this many on (off) pixels is an on (off) cell
+    min_cells: int = 8  # a new floor needs this many on cells...
+    max_off_cells_ratio: float = 1.0 / 3.0  # ...at most this share of them off cells
+    max_off_ratio: float = 0.15  # ...and off pixels at most this share of the on pixels
+
+
+@dataclass(frozen=True, slots=True)
 class Params:
     """All stage parameters."""
 
@@ -275,3 +314,4 @@ class Params:
     servo: ServoParams = field(default_factory=ServoParams)
     home: HomeParams = field(default_factory=HomeParams)
     explore: ExploreParams = field(default_factory=ExploreParams)
+    parallax: ParallaxParams = field(default_factory=ParallaxParams)

@@ -86,7 +86,8 @@ class ExploreResult:
     policy: ExplorePolicy
 
 
-OnStop = Callable[[ExploreStop, int], None]  # each stop as it is made, with the frontiers still open
+OnStop = Callable[[ExploreStop, int], None]
+MAX_BLOCKED = 3  # a frontier the robot was blocked towards from this many nodes is given up  # each stop as it is made, with the frontiers still open
 
 
 class _Run:
@@ -101,6 +102,7 @@ class _Run:
         self.model: FloorModel | None = None
         self.stops: list[ExploreStop] = []
         self.driven: set[tuple[int, int]] = set()  # node pairs the robot drove between in a straight line
+        self.same_place: set[tuple[int, int]] = set()  # ...and pairs made at one place (a revisit: no drive)
         self.odometry_m = 0.0
         self.collisions = 0
         self.contacts: list[Point] = []  # odometry-frame points where the bump sensor fired
@@ -110,9 +112,11 @@ class _Run:
         true_m = getattr(self.robot, "travelled_m", None)
         return float(true_m) if isinstance(true_m, int | float) else self.odometry_m
 
-    def stop(self, linked_from: int | None) -> ExploreStop:
-        """Capture a stop, add its node; ``linked_from``: the node it was driven to straight from."""
-        obs, self.model = observe(self.robot, self.model, self.params, self.camera_height_m)
+    def stop(self, linked_from: int | None, same_place: bool = False) -> ExploreStop:
+        """Capture a stop, add its node; ``linked_from``: the node it was driven to straight from
+        (``same_place``: the robot stands where that node was made, back there by a route)."""
+        previous = self.stops[-1].observation if self.stops else None
+        obs, self.model = observe(self.robot, self.model, self.params, self.camera_height_m, previous)
         self.builder.add(Stop(list(obs.panorama)))
         node = len(self.graph.nodes) - 1
         opened = self.book.add_stop(obs.odom, obs.polar, list(obs.frontiers))
@@ -121,6 +125,8 @@ class _Run:
             if key not in self.graph.edges:
                 self.builder.link(self.graph.nodes[linked_from], self.graph.nodes[node], EdgeKind.ROUTE)
             self.driven.add(key)
+            if same_place:
+                self.same_place.add(key)
         record = ExploreStop(node, obs, self.travelled_m, opened)
         self.stops.append(record)
         return record
@@ -182,14 +188,20 @@ class _Run:
 
 
 def _try_frontier(run: _Run, here: ExploreStop, frontier: TrackedFrontier) -> ExploreStop | None:
-    """Turn towards ``frontier`` and drive one step at it; the new stop, or None when blocked."""
-    frontier.open = False  # [S08] Alg. 1 line 14: the destination leaves the list
+    """Turn towards ``frontier`` and drive one step at it; the new stop, or None when blocked.
+
+    A blocked frontier stays open for other nodes that see the way to it free (at most
+    ``MAX_BLOCKED`` nodes are tried); one driven at leaves the list ([S08] Alg. 1 line 14).
+    """
     obs = here.observation
     bearing = run.book.bearing_to(obs.odom, frontier)
     dist = math.hypot(frontier.target_xy[0] - obs.odom.x_m, frontier.target_xy[1] - obs.odom.y_m)
     step = min(run.params.capture.stop_spacing_m, dist, run.allowed_m(obs, bearing))
     if step < run.params.explore.min_move_m:
+        frontier.blocked_at.add(here.node)
+        frontier.open = len(frontier.blocked_at) < MAX_BLOCKED
         return None
+    frontier.open = False  # [S08] Alg. 1 line 14: the destination leaves the list
     run.robot.turn(bearing)
     if run.params.explore.look_ahead:
         step = min(step, run.look_ahead())
@@ -211,7 +223,7 @@ def _backtrack(run: _Run, here: ExploreStop, follower: RouteFollower) -> Explore
         for f in run.book.frontiers:  # unreachable over driven legs: give them up
             f.open = f.open and f.node not in targets
         return _backtrack(run, here, follower) if run.book.open_nodes() else None
-    outcome = follower(run.robot, run.graph, route.nodes, run.params)
+    outcome = follower(run.robot, run.graph, route.nodes, run.params, same_place=run.same_place)
     run.odometry_m += outcome.driven_m
     run.collisions += int(outcome.bumped)
     if outcome.bumped:  # the follower backed off straight after the bump: the contact lies ahead of it
@@ -223,12 +235,17 @@ def _backtrack(run: _Run, here: ExploreStop, follower: RouteFollower) -> Explore
         if outcome.failed_leg is not None:  # that leg is not drivable after all: plan around it from now on
             a, b = outcome.failed_leg
             run.driven.discard((min(a, b), max(a, b)))
-        return run.stop(_nearest(run, route.nodes))
+        return run.stop(_nearest(run, route.nodes), same_place=True)
     pending = [f for f in run.book.frontiers if f.open and f.node == route.target]
     if pending:
         pending[0].open = False  # the destination: on arrival it leaves the list, the new stop re-detects it
         run.robot.turn(run.book.bearing_to(run.robot.odometry(), pending[0]))
-    return run.stop(route.target)
+    arrived = run.stop(route.target, same_place=True)
+    if not run.book.open_at(arrived.node):  # came for frontiers another node saw the way to, but it is not free here
+        for f in run.book.frontiers:
+            if f.open and f.node != route.target and run.book.leads_to(route.target, f):
+                f.blocked_at |= {route.target, arrived.node}
+    return arrived
 
 
 def _nearest(run: _Run, nodes: Sequence[int]) -> int:

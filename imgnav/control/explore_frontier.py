@@ -106,11 +106,13 @@ class TrackedFrontier:
         node: the node (stop) it was detected at.
         target_xy: the point to drive to, odometry frame, metres.
         open: still unexplored.
+        blocked_at: nodes a drive towards it was blocked at (the straight line was not free there).
     """
 
     node: int
     target_xy: Point
     open: bool = True
+    blocked_at: set[int] = field(default_factory=set)
 
 
 @dataclass(slots=True)
@@ -146,7 +148,7 @@ class FrontierBook:
         opened = 0
         for f in found:
             target = self.target_from(pose, f)
-            if not self.explored(target, None):
+            if not self.explored(target, None) and not self.blocked_here(pose, target):
                 self.frontiers.append(TrackedFrontier(node, target))
                 opened += 1
         return opened
@@ -177,25 +179,45 @@ class FrontierBook:
                     return True
         return False
 
+    def blocked_here(self, pose: Pose2D, target: Point) -> bool:
+        """A frontier to about ``target`` was already blocked from about here (a revisit re-detects it)."""
+        near = self.params.reached_radius_m
+        for f in self.frontiers:
+            if f.blocked_at and math.hypot(f.target_xy[0] - target[0], f.target_xy[1] - target[1]) <= near:
+                for n in f.blocked_at:
+                    if math.hypot(self.poses[n].x_m - pose.x_m, self.poses[n].y_m - pose.y_m) <= near:
+                        return True
+        return False
+
     def open_at(self, node: int) -> list[TrackedFrontier]:
-        """Open frontiers that ``node``'s view leads to directly: its own, and older ones it sees free."""
+        """Open frontiers that ``node``'s view leads to directly: its own, and older ones it sees free
+        (not those a drive from ``node`` was blocked towards)."""
+        return [f for f in self.frontiers if f.open and node not in f.blocked_at and self.leads_to(node, f)]
+
+    def leads_to(self, node: int, frontier: TrackedFrontier) -> bool:
+        """The frontier is ``node``'s own, or ``node``'s plot sees the way to its target free."""
+        if frontier.node == node:
+            return True
         pose, polar = self.poses[node], self.polars[node]
-        out = []
+        dx, dy = frontier.target_xy[0] - pose.x_m, frontier.target_xy[1] - pose.y_m
+        dist = math.hypot(dx, dy)
+        return dist <= self.seen_m and min(range_at(polar, math.atan2(dy, dx) - pose.yaw_rad), self.seen_m) >= dist
+
+    def open_nodes(self) -> list[int]:
+        """Nodes an open frontier can be driven to from, ascending: its own node, or, once a drive from
+        there was blocked, the other nodes that see the way to it free. A frontier left without any
+        such node is closed: nothing seen leads there."""
+        nodes: set[int] = set()
         for f in self.frontiers:
             if not f.open:
                 continue
-            if f.node == node:
-                out.append(f)
+            if f.node not in f.blocked_at:
+                nodes.add(f.node)
                 continue
-            dx, dy = f.target_xy[0] - pose.x_m, f.target_xy[1] - pose.y_m
-            dist = math.hypot(dx, dy)
-            if dist <= self.seen_m and min(range_at(polar, math.atan2(dy, dx) - pose.yaw_rad), self.seen_m) >= dist:
-                out.append(f)
-        return out
-
-    def open_nodes(self) -> list[int]:
-        """Nodes with open frontiers of their own, ascending."""
-        return sorted({f.node for f in self.frontiers if f.open})
+            via = {n for n in range(len(self.poses)) if n not in f.blocked_at and self.leads_to(n, f)}
+            f.open = bool(via)
+            nodes |= via
+        return sorted(nodes)
 
     def bearing_to(self, pose: Pose2D, frontier: TrackedFrontier) -> float:
         """The frontier target's bearing from ``pose``, robot frame, wrapped to [-pi, pi)."""

@@ -1,17 +1,19 @@
 """How an exploring robot drives a backtracking route through its map ([S08] Alg. 1 and II-D).
 
-Two followers with one signature, chosen by ``explore.backtrack``: :func:`follow_route` (turn to
-each node's odometry pose and drive straight there) and :func:`servo_route` ([S08] II-D
+Two followers with one signature, chosen by ``explore.backtrack``: :func:`follow_route` (drive each
+leg as the odometry recorded it, the heading's drift taken out by one view at each node) and :func:`servo_route` ([S08] II-D
 look-and-move to each node's views, which corrects the odometry's drift).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass
+from typing import Protocol
 from itertools import pairwise
 
+from imgnav.control.heading import heading_drift_rad
 from imgnav.control.robot import Motion, Robot
 from imgnav.control.servo import Servo
 from imgnav.control.servo_geometry import pose_from_relative, wrap
@@ -31,32 +33,47 @@ class RouteOutcome:
     failed_leg: tuple[int, int] | None = None  # the (from, to) nodes of the leg it gave up on
 
 
-RouteFollower = Callable[[Robot, MapGraph, Sequence[int], Params], RouteOutcome]
+class RouteFollower(Protocol):
+    """How a route is driven: the robot, the map, the node ids (current node first), the parameters;
+    ``same_place`` lists legs between two nodes made at one place (a revisit), which need no drive."""
+
+    def __call__(self, robot: Robot, graph: MapGraph, route: Sequence[int], params: Params, *,
+                 same_place: Collection[tuple[int, int]] = ()) -> RouteOutcome: ...  # fmt: skip
 
 
-def follow_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Params) -> RouteOutcome:
-    """Go to each node of ``route`` after the first in turn on odometry alone: face it, drive straight there.
+def follow_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Params, *,
+                 same_place: Collection[tuple[int, int]] = ()) -> RouteOutcome:  # fmt: skip
+    """Drive ``route`` leg by leg on odometry, each leg as it was driven, its heading fixed by sight.
 
-    Moves are at most ``capture.stop_spacing_m``; on a bump it backs off ``explore.back_off_m`` and
-    gives up.
+    Each leg (a, b) is driven as the stored odometry poses of its two nodes give it (their
+    difference: both were taken one drive apart, so the odometry's drift between them is small),
+    from where the robot stands, taken to be a. Before each leg after the first the robot measures
+    its heading's drift since it stood at a (:func:`heading_drift_rad`, one view matched to a's
+    panorama) and turns that much less; without a measurement the last one is kept. A leg in
+    ``same_place`` (either order) is not driven: its two nodes were made at one place, and their
+    stored poses differ by the odometry's drift between the visits, not by a motion. Moves are at
+    most ``capture.stop_spacing_m``; on a bump it backs off ``explore.back_off_m`` and gives up.
 
     Args:
         robot: the robot.
-        graph: the map; the route's nodes carry their odometry poses.
+        graph: the map; the route's nodes carry their odometry poses and panoramas.
         route: node ids, the robot's current node first.
-        params: step length and back-off.
+        params: step length, back-off and SIFT settings.
+        same_place: legs between nodes made at one place.
     """
-    step, driven = params.capture.stop_spacing_m, 0.0
-    for start, node in pairwise(route):
-        waypoint = graph.nodes[node].odom
-        if waypoint is None:
+    step, driven, drift = params.capture.stop_spacing_m, 0.0, 0.0
+    extract = SiftExtractor(params.features)
+    for k, (start, node) in enumerate(pairwise(route)):
+        a, b = graph.nodes[start].odom, graph.nodes[node].odom
+        if a is None or b is None or (start, node) in same_place or (node, start) in same_place:
             continue
-        pose = robot.odometry()
-        dx, dy = waypoint.x_m - pose.x_m, waypoint.y_m - pose.y_m
-        distance = math.hypot(dx, dy)
+        distance = math.hypot(b.x_m - a.x_m, b.y_m - a.y_m)
         if distance < 1e-3:
             continue
-        robot.turn(wrap(math.atan2(dy, dx) - pose.yaw_rad))
+        if k > 0:
+            measured = heading_drift_rad(robot, graph, start, extract, params.features)
+            drift = drift if measured is None else measured
+        robot.turn(wrap(math.atan2(b.y_m - a.y_m, b.x_m - a.x_m) - robot.odometry().yaw_rad - drift))
         while distance > 1e-3:
             leg = min(step, distance)
             motion = robot.move(leg)
@@ -97,13 +114,15 @@ class _Metered:
         self.robot.stop()
 
 
-def servo_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Params) -> RouteOutcome:
+def servo_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Params, *,
+                same_place: Collection[tuple[int, int]] = ()) -> RouteOutcome:  # fmt: skip
     """[S08] II-D: look-and-move visual servoing to each node of ``route`` after the first in turn.
 
     Each waypoint is reached by :meth:`Servo.to_node` (P3P on the map's triangulated views, the
     pose guess carried by odometry from the node's stored odometry pose); intermediate waypoints
     with ``servo.via_tolerance_m``, the last with ``servo.tolerance_m``. The first waypoint the
     servo cannot reach ends the route (not reached; the caller makes a stop where the robot is).
+    ``same_place`` is not needed: the servo looks where each node is.
     """
     metered = _Metered(robot)
     servo = Servo(graph, SiftExtractor(params.features), params)

@@ -2,14 +2,21 @@
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
 from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
 
 from imgnav.control.robot import Robot
 from imgnav.params import Params
 from imgnav.perception.floor import FloorModel, segment_floor
+from imgnav.perception.floor_model import learn_floor_region
 from imgnav.perception.frontier import Frontier, detect_frontiers
 from imgnav.perception.horizon import merge_polar, polar_from_mask
-from imgnav.session import Frame, HeadAngles, Pose2D
+from imgnav.perception.parallax import ground_evidence, new_floor_region, usable_pair, view_turn_rad
+from imgnav.session import CameraCalibration, Frame, HeadAngles, Pose2D
 from imgnav.session.polar import PolarRange
 from imgnav.sim.record import panorama_pans_rad
 
@@ -24,6 +31,7 @@ class Observation:
         frontiers: its frontiers, nearest the heading first.
         floor_views: the tilted frames (kept for evaluation; truth rides on them).
         panorama: the zero-tilt frames, the node's views ([S08] II-C).
+        new_floor: the stop learned a floor of a new material from motion parallax.
     """
 
     odom: Pose2D
@@ -31,40 +39,117 @@ class Observation:
     frontiers: tuple[Frontier, ...]
     floor_views: tuple[Frame, ...]
     panorama: tuple[Frame, ...]
+    new_floor: bool = False
 
 
-def observe(robot: Robot, model: FloorModel | None, params: Params,
-            camera_height_m: float) -> tuple[Observation, FloorModel | None]:  # fmt: skip
-    """Capture and process one stop: floor views at ``capture.floor_pans_rad``, then the panorama.
+def observe(robot: Robot, model: FloorModel | None, params: Params, camera_height_m: float,
+            previous: Observation | None = None) -> tuple[Observation, FloorModel | None]:  # fmt: skip
+    """Capture and process one stop: floor views, then the panorama.
 
     Each floor view is segmented with the carried floor model ([S08] II-A) and turned into a polar
     plot at its own pan (:func:`polar_from_mask` adds the pan, so every plot is in the robot frame);
-    the plots are merged and scanned for frontiers ([S08] II-B).
+    the plots are merged and scanned for frontiers ([S08] II-B). The first stop of a run
+    (``previous`` None) looks all round (``capture.first_stop_pans_rad``), later ones at
+    ``capture.floor_pans_rad``. With ``previous``, a view whose region beyond the floor boundary
+    the ground plane's parallax against the previous stop's views shows to be floor teaches the
+    model that floor's colours (:mod:`imgnav.perception.parallax`); the stop then looks all round
+    as well (the new floor's extent is unknown) and all its views are segmented again.
 
     Args:
         robot: the robot, standing still.
         model: the floor model carried from the previous stop (None at the first).
-        params: capture, floor, horizon and frontier parameters.
+        params: capture, floor, parallax, horizon and frontier parameters.
         camera_height_m: h, the camera centre above the floor, metres.
+        previous: the observation of the stop before (None at the first).
 
     Returns:
         The observation and the floor model to carry to the next stop.
     """
     cap = params.capture
     odom = robot.odometry()
-    floor_views, plots = [], []
-    for pan in cap.floor_pans_rad:
-        frame = robot.capture(pan, cap.floor_tilt_rad)
-        result = segment_floor(frame.image, model, params.floor)
-        model = result.model
-        head = HeadAngles(pan, cap.floor_tilt_rad)
-        calib = frame.calibration or robot.calibration
-        plots.append(polar_from_mask(result.mask, calib, head, camera_height_m, params.horizon))
-        floor_views.append(frame)
+    pans = cap.floor_pans_rad if previous is not None or not cap.first_stop_pans_rad else cap.first_stop_pans_rad
+    floor_views = tuple(robot.capture(pan, cap.floor_tilt_rad) for pan in pans)
+    masks, model = _segment(floor_views, model, params)
+    if previous is not None and cap.look_around_m > 0.0:
+        more = _look_around(robot, floor_views, masks, pans, params, camera_height_m)
+        if more:
+            pans = (*pans, *more)
+            extra = tuple(robot.capture(pan, cap.floor_tilt_rad) for pan in more)
+            extra_masks, model = _segment(extra, model, params)
+            floor_views, masks = floor_views + extra, [*masks, *extra_masks]
+    learned = False
+    if previous is not None and model is not None and model.frames > 0 and params.parallax.learn_new_floor:
+        taught = _learn_new_floor(floor_views, masks, model, previous, odom, params, camera_height_m,
+                                  robot.calibration)  # fmt: skip
+        if taught is not None:  # a new floor: segment again, and look all round (its extent is unknown)
+            more = tuple(pan for pan in cap.first_stop_pans_rad if min(abs(pan - p) for p in pans) > 0.2)
+            pans = (*pans, *more)
+            floor_views = floor_views + tuple(robot.capture(pan, cap.floor_tilt_rad) for pan in more)
+            masks, model = _segment(floor_views, taught, params)
+            learned = True
+    plots = [
+        polar_from_mask(mask, frame.calibration or robot.calibration, HeadAngles(pan, cap.floor_tilt_rad),
+                        camera_height_m, params.horizon)  # fmt: skip
+        for frame, mask, pan in zip(floor_views, masks, pans, strict=True)
+    ]
     polar = merge_polar(plots, params.horizon)
     frontiers = tuple(detect_frontiers(polar, params.frontier, 0.0))
     panorama = tuple(robot.capture(pan, 0.0) for pan in panorama_pans_rad(cap.panorama_pans))
-    return Observation(odom, polar, frontiers, tuple(floor_views), panorama), model
+    return Observation(odom, polar, frontiers, floor_views, panorama, learned), model
+
+
+def _look_around(robot: Robot, frames: Sequence[Frame], masks: Sequence[NDArray[np.bool_]], pans: Sequence[float],
+                 params: Params, camera_height_m: float) -> list[float]:  # fmt: skip
+    """Pans beyond the outermost views whose far edge sees free floor (``capture.look_around_m`` or more).
+
+    One step (``look_around_step_rad``) further out on each such side, within the first stop's pans' reach.
+    """
+    cap = params.capture
+    limit = max((abs(p) for p in cap.first_stop_pans_rad), default=max(abs(p) for p in pans))
+    more = []
+    for side in (1.0, -1.0):
+        outer = max(range(len(pans)), key=lambda i: side * pans[i])
+        plot = polar_from_mask(masks[outer], frames[outer].calibration or robot.calibration,
+                               HeadAngles(pans[outer], cap.floor_tilt_rad), camera_height_m, params.horizon)  # fmt: skip
+        angles = plot.angles_rad
+        edge = angles >= angles.max() - math.radians(10.0) if side > 0 else angles <= angles.min() + math.radians(10.0)
+        ranges = np.minimum(plot.ranges_m[edge], plot.range_max_m)
+        pan = pans[outer] + side * cap.look_around_step_rad
+        if ranges.size and float(np.median(ranges)) >= cap.look_around_m and abs(pan) <= limit + 1e-9:
+            more.append(pan)
+    return more
+
+
+def _segment(frames: Sequence[Frame], model: FloorModel | None,
+             params: Params) -> tuple[list[NDArray[np.bool_]], FloorModel | None]:  # fmt: skip
+    """Segment the views in turn, carrying the model."""
+    masks = []
+    for frame in frames:
+        result = segment_floor(frame.image, model, params.floor)
+        model = result.model
+        masks.append(result.mask)
+    return masks, model
+
+
+def _learn_new_floor(frames: Sequence[Frame], masks: Sequence[NDArray[np.bool_]], model: FloorModel,
+                     previous: Observation, odom: Pose2D, params: Params, camera_height_m: float,
+                     calibration: CameraCalibration) -> FloorModel | None:  # fmt: skip
+    """The model taught the first new-floor region found by parallax against the previous stop, or None."""
+    p = params.parallax
+    partners = [(f, f.head) for f in previous.floor_views if f.head is not None]
+    for frame, mask in zip(frames, masks, strict=True):
+        head, calib = frame.head, frame.calibration or calibration
+        if head is None or not partners:
+            continue
+        partner, partner_head = min(partners, key=lambda fh: abs(view_turn_rad(previous.odom, fh[1], odom, head)))
+        if not usable_pair(previous.odom, partner_head, odom, head, p):
+            continue
+        evidence = ground_evidence(frame.image, partner.image, calib, head, partner_head,
+                                   odom.relative_to(previous.odom), camera_height_m, mask, p)  # fmt: skip
+        region = new_floor_region(mask, evidence, calib, head, camera_height_m, p)
+        if region is not None:
+            return learn_floor_region(model, frame.image, region, params.floor)
+    return None
 
 
 __all__ = ["Observation", "observe"]

@@ -8,7 +8,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from imgnav.params import FloorParams
-from imgnav.perception.histogram import n_bins
+from imgnav.perception.histogram import blend_histograms, entropy_threshold, histogram_from_bins, hsv_bins_from_image, n_bins
 
 
 @dataclass(frozen=True, slots=True)
@@ -64,3 +64,26 @@ class FloorResult:
     confidence: float
     blocked: bool
     model: FloorModel
+
+
+def learn_floor_region(model: FloorModel, image_bgr: NDArray[np.uint8], region: NDArray[np.bool_],
+                       params: FloorParams, rate: float = 0.5) -> FloorModel:  # fmt: skip
+    """The model with ``region``'s colours learned as floor: a second floor material beside the first.
+
+    The region's histogram is blended into the floor histogram with weight ``rate``, and the bins it
+    fills (above its entropy threshold T, [S08] Eq. 1) are all but removed from the background
+    histogram, so that a wall of the same colours seen earlier does not veto the new floor (the
+    default method's connectivity to the seed still keeps such a wall out).
+
+    Args:
+        model: the carried model (it must have learned something).
+        image_bgr: (H, W, 3) uint8 view the region belongs to.
+        region: (H, W) bool pixels known to be floor by another cue (motion parallax).
+        params: histogram binning.
+        rate: weight of the new material in the floor histogram.
+    """
+    bins = hsv_bins_from_image(image_bgr, params)
+    new = histogram_from_bins(bins[region], n_bins(params))
+    background = np.where(new > entropy_threshold(new, params.entropy_scale), 0.05, 1.0) * model.background_hist
+    return FloorModel(floor_hist=blend_histograms(model.floor_hist, new, rate),
+                      background_hist=background / background.sum(), frames=model.frames + 1)  # fmt: skip

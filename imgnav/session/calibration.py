@@ -117,6 +117,25 @@ def normalised_from_pixels(xy_px: NDArray[np.floating], calib: CameraCalibration
     return np.asarray(und, dtype=np.float64).reshape(-1, 2)
 
 
+
+def pixels_from_normalised(xy: NDArray[np.floating], calib: CameraCalibration) -> NDArray[np.float64]:
+    """(N, 2) pixels of (N, 2) undistorted normalised coordinates: the inverse of :func:`normalised_from_pixels`.
+
+    The lens distortion is applied when the calibration has one (``cv2.fisheye`` for the
+    equidistant model).
+    """
+    pts = np.ascontiguousarray(xy, dtype=np.float64).reshape(-1, 2)
+    if not calib.has_distortion:
+        out: NDArray[np.float64] = pts * [calib.fx, calib.fy] + [calib.cx, calib.cy]
+        return out
+    if calib.distortion_model == DistortionModel.EQUIDISTANT:
+        dist = cv2.fisheye.distortPoints(pts.reshape(-1, 1, 2), calib.K, calib.D[:4])
+    else:
+        homogeneous = np.concatenate([pts, np.ones((len(pts), 1))], axis=1)
+        zero = np.zeros(3)
+        dist, _ = cv2.projectPoints(homogeneous.reshape(-1, 1, 3), zero, zero, calib.K, calib.D)
+    return np.asarray(dist, dtype=np.float64).reshape(-1, 2)
+
 @dataclass(frozen=True, slots=True)
 class RobotProfile:
     """The robot's geometry, as [S08] Sect. II-B and Fig. 2 need it.

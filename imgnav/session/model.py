@@ -31,6 +31,12 @@ class Pose2D:
         """The heading as a quaternion ``(x, y, z, w)`` about +z."""
         return (0.0, 0.0, math.sin(self.yaw_rad / 2.0), math.cos(self.yaw_rad / 2.0))
 
+    def relative_to(self, base: Pose2D) -> Pose2D:
+        """This pose in the robot frame of ``base`` (x forward, y left, yaw CCW, in (-pi, pi])."""
+        dx, dy = self.x_m - base.x_m, self.y_m - base.y_m
+        c, s = math.cos(base.yaw_rad), math.sin(base.yaw_rad)
+        return Pose2D(c * dx + s * dy, -s * dx + c * dy, math.remainder(self.yaw_rad - base.yaw_rad, math.tau))
+
 
 @dataclass(frozen=True, slots=True)
 class HeadAngles:
