@@ -15,7 +15,7 @@ from imgnav.perception.floor import FloorModel, segment_floor
 from imgnav.perception.floor_model import learn_floor_region
 from imgnav.perception.frontier import Frontier, detect_frontiers
 from imgnav.perception.horizon import merge_polar, polar_from_mask
-from imgnav.perception.parallax import ground_evidence, new_floor_region, usable_pair, view_turn_rad
+from imgnav.perception.parallax import GroundEvidence, ground_evidence, new_floor_region, usable_pair, view_turn_rad
 from imgnav.session import CameraCalibration, Frame, HeadAngles, Pose2D
 from imgnav.session.polar import PolarRange
 from imgnav.sim.record import panorama_pans_rad
@@ -77,16 +77,20 @@ def observe(robot: Robot, model: FloorModel | None, params: Params, camera_heigh
             extra = tuple(robot.capture(pan, cap.floor_tilt_rad) for pan in more)
             extra_masks, model = _segment(extra, model, params)
             floor_views, masks = floor_views + extra, [*masks, *extra_masks]
-    learned = False
-    if previous is not None and model is not None and model.frames > 0 and params.parallax.learn_new_floor:
-        taught = _learn_new_floor(floor_views, masks, model, previous, odom, params, camera_height_m,
-                                  robot.calibration)  # fmt: skip
+    learned, evidence = False, [None] * len(floor_views)
+    if previous is not None and (params.parallax.learn_new_floor or params.parallax.veto_obstacles):
+        evidence = _evidence(floor_views, masks, previous, odom, params, camera_height_m, robot.calibration)
+    if params.parallax.learn_new_floor and model is not None and model.frames > 0 and any(evidence):
+        taught = _learn_new_floor(floor_views, masks, evidence, model, params, camera_height_m, robot.calibration)
         if taught is not None:  # a new floor: segment again, and look all round (its extent is unknown)
             more = tuple(pan for pan in cap.first_stop_pans_rad if min(abs(pan - p) for p in pans) > 0.2)
             pans = (*pans, *more)
             floor_views = floor_views + tuple(robot.capture(pan, cap.floor_tilt_rad) for pan in more)
             masks, model = _segment(floor_views, taught, params)
+            evidence = [*evidence, *([None] * len(more))]
             learned = True
+    if params.parallax.veto_obstacles:  # what stands up is not floor, whatever its colour
+        masks = [m if e is None else m & ~e.off for m, e in zip(masks, evidence, strict=True)]
     plots = [
         polar_from_mask(mask, frame.calibration or robot.calibration, HeadAngles(pan, cap.floor_tilt_rad),
                         camera_height_m, params.horizon)  # fmt: skip
@@ -131,22 +135,34 @@ def _segment(frames: Sequence[Frame], model: FloorModel | None,
     return masks, model
 
 
-def _learn_new_floor(frames: Sequence[Frame], masks: Sequence[NDArray[np.bool_]], model: FloorModel,
-                     previous: Observation, odom: Pose2D, params: Params, camera_height_m: float,
-                     calibration: CameraCalibration) -> FloorModel | None:  # fmt: skip
-    """The model taught the first new-floor region found by parallax against the previous stop, or None."""
+def _evidence(frames: Sequence[Frame], masks: Sequence[NDArray[np.bool_]], previous: Observation, odom: Pose2D,
+              params: Params, camera_height_m: float,
+              calibration: CameraCalibration) -> list[GroundEvidence | None]:  # fmt: skip
+    """Each view's ground-plane parallax against the previous stop's view facing most alike (None: no usable pair)."""
     p = params.parallax
     partners = [(f, f.head) for f in previous.floor_views if f.head is not None]
+    out: list[GroundEvidence | None] = []
     for frame, mask in zip(frames, masks, strict=True):
         head, calib = frame.head, frame.calibration or calibration
         if head is None or not partners:
+            out.append(None)
             continue
         partner, partner_head = min(partners, key=lambda fh: abs(view_turn_rad(previous.odom, fh[1], odom, head)))
-        if not usable_pair(previous.odom, partner_head, odom, head, p):
+        usable = usable_pair(previous.odom, partner_head, odom, head, p)
+        out.append(ground_evidence(frame.image, partner.image, calib, head, partner_head, odom.relative_to(previous.odom),
+                                   camera_height_m, mask, p) if usable else None)  # fmt: skip
+    return out
+
+
+def _learn_new_floor(frames: Sequence[Frame], masks: Sequence[NDArray[np.bool_]],
+                     evidence: Sequence[GroundEvidence | None], model: FloorModel, params: Params,
+                     camera_height_m: float, calibration: CameraCalibration) -> FloorModel | None:  # fmt: skip
+    """The model taught the first new-floor region the views' parallax shows, or None."""
+    for frame, mask, seen in zip(frames, masks, evidence, strict=True):
+        if seen is None or frame.head is None:
             continue
-        evidence = ground_evidence(frame.image, partner.image, calib, head, partner_head,
-                                   odom.relative_to(previous.odom), camera_height_m, mask, p)  # fmt: skip
-        region = new_floor_region(mask, evidence, calib, head, camera_height_m, p)
+        region = new_floor_region(mask, seen, frame.calibration or calibration, frame.head, camera_height_m,
+                                  params.parallax)  # fmt: skip
         if region is not None:
             return learn_floor_region(model, frame.image, region, params.floor)
     return None
