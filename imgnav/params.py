@@ -27,12 +27,9 @@ class CaptureParams:
     floor_tilt_rad: float = math.radians(30.0)  # [S08] Fig. 3: floor view tilted down
     floor_pans_rad: tuple[float, ...] = (math.radians(-50.0), 0.0, math.radians(50.0))  # cover the front
     # exploration's first stop looks all round (the head's +-170 deg), so what lies behind the start is a frontier too
-    first_stop_pans_rad: tuple[float, ...] = tuple(math.radians(a) for a in (-165.0, -110.0, -55.0, 0.0, 55.0, 110.0, 165.0))
+    first_stop_pans_rad: tuple[float, ...] = tuple(math.radians(a) for a in (-165.0, -110.0, -55.0, 0.0, 55.0, 110.0,
+                                                                              165.0))
     panorama_pans: int = 8  # [S08] II-C: zero-tilt panorama, 8 x 45 deg
-    # a side whose outermost floor view sees free floor this far at its edge gets another view beyond it
-    # (a junction or an open side: without it the way on is never a frontier); 0 = off
-    look_around_m: float = 0.0
-    look_around_step_rad: float = math.radians(55.0)  # ...that many degrees further out, up to the first stop's pans
     stop_spacing_m: float = 0.50  # [S08] Alg. 1: stop every 0.5 m to capture
 
 

@@ -86,8 +86,8 @@ class ExploreResult:
     policy: ExplorePolicy
 
 
-OnStop = Callable[[ExploreStop, int], None]
-MAX_BLOCKED = 3  # a frontier the robot was blocked towards from this many nodes is given up  # each stop as it is made, with the frontiers still open
+OnStop = Callable[[ExploreStop, int], None]  # each stop as it is made, with the frontiers still open
+MAX_BLOCKED = 3  # a frontier the robot was blocked towards from this many nodes is given up
 
 
 class _Run:

@@ -1,7 +1,8 @@
 """How an exploring robot drives a backtracking route through its map ([S08] Alg. 1 and II-D).
 
 Two followers with one signature, chosen by ``explore.backtrack``: :func:`follow_route` (drive each
-leg as the odometry recorded it, the heading's drift taken out by one view at each node) and :func:`servo_route` ([S08] II-D
+leg as the odometry recorded it, the heading's drift taken out by one view at each node) and
+:func:`servo_route` ([S08] II-D
 look-and-move to each node's views, which corrects the odometry's drift).
 """
 
@@ -10,8 +11,8 @@ from __future__ import annotations
 import math
 from collections.abc import Collection, Sequence
 from dataclasses import dataclass
-from typing import Protocol
 from itertools import pairwise
+from typing import Protocol
 
 from imgnav.control.heading import heading_drift_rad
 from imgnav.control.robot import Motion, Robot

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -67,17 +66,12 @@ def observe(robot: Robot, model: FloorModel | None, params: Params, camera_heigh
     """
     cap = params.capture
     odom = robot.odometry()
-    pans = cap.floor_pans_rad if previous is not None or not cap.first_stop_pans_rad else cap.first_stop_pans_rad
+    first = previous is None and bool(cap.first_stop_pans_rad)
+    pans: tuple[float, ...] = cap.first_stop_pans_rad if first else cap.floor_pans_rad
     floor_views = tuple(robot.capture(pan, cap.floor_tilt_rad) for pan in pans)
     masks, model = _segment(floor_views, model, params)
-    if previous is not None and cap.look_around_m > 0.0:
-        more = _look_around(robot, floor_views, masks, pans, params, camera_height_m)
-        if more:
-            pans = (*pans, *more)
-            extra = tuple(robot.capture(pan, cap.floor_tilt_rad) for pan in more)
-            extra_masks, model = _segment(extra, model, params)
-            floor_views, masks = floor_views + extra, [*masks, *extra_masks]
-    learned, evidence = False, [None] * len(floor_views)
+    learned = False
+    evidence: list[GroundEvidence | None] = [None] * len(floor_views)
     if previous is not None and (params.parallax.learn_new_floor or params.parallax.veto_obstacles):
         evidence = _evidence(floor_views, masks, previous, odom, params, camera_height_m, robot.calibration)
     if params.parallax.learn_new_floor and model is not None and model.frames > 0 and any(evidence):
@@ -91,37 +85,15 @@ def observe(robot: Robot, model: FloorModel | None, params: Params, camera_heigh
             learned = True
     if params.parallax.veto_obstacles:  # what stands up is not floor, whatever its colour
         masks = [m if e is None else m & ~e.off for m, e in zip(masks, evidence, strict=True)]
+    calibs = [frame.calibration or robot.calibration for frame in floor_views]
     plots = [
-        polar_from_mask(mask, frame.calibration or robot.calibration, HeadAngles(pan, cap.floor_tilt_rad),
-                        camera_height_m, params.horizon)  # fmt: skip
-        for frame, mask, pan in zip(floor_views, masks, pans, strict=True)
+        polar_from_mask(mask, calib, HeadAngles(pan, cap.floor_tilt_rad), camera_height_m, params.horizon)
+        for calib, mask, pan in zip(calibs, masks, pans, strict=True)
     ]
     polar = merge_polar(plots, params.horizon)
     frontiers = tuple(detect_frontiers(polar, params.frontier, 0.0))
     panorama = tuple(robot.capture(pan, 0.0) for pan in panorama_pans_rad(cap.panorama_pans))
     return Observation(odom, polar, frontiers, floor_views, panorama, learned), model
-
-
-def _look_around(robot: Robot, frames: Sequence[Frame], masks: Sequence[NDArray[np.bool_]], pans: Sequence[float],
-                 params: Params, camera_height_m: float) -> list[float]:  # fmt: skip
-    """Pans beyond the outermost views whose far edge sees free floor (``capture.look_around_m`` or more).
-
-    One step (``look_around_step_rad``) further out on each such side, within the first stop's pans' reach.
-    """
-    cap = params.capture
-    limit = max((abs(p) for p in cap.first_stop_pans_rad), default=max(abs(p) for p in pans))
-    more = []
-    for side in (1.0, -1.0):
-        outer = max(range(len(pans)), key=lambda i: side * pans[i])
-        plot = polar_from_mask(masks[outer], frames[outer].calibration or robot.calibration,
-                               HeadAngles(pans[outer], cap.floor_tilt_rad), camera_height_m, params.horizon)  # fmt: skip
-        angles = plot.angles_rad
-        edge = angles >= angles.max() - math.radians(10.0) if side > 0 else angles <= angles.min() + math.radians(10.0)
-        ranges = np.minimum(plot.ranges_m[edge], plot.range_max_m)
-        pan = pans[outer] + side * cap.look_around_step_rad
-        if ranges.size and float(np.median(ranges)) >= cap.look_around_m and abs(pan) <= limit + 1e-9:
-            more.append(pan)
-    return more
 
 
 def _segment(frames: Sequence[Frame], model: FloorModel | None,
@@ -149,8 +121,9 @@ def _evidence(frames: Sequence[Frame], masks: Sequence[NDArray[np.bool_]], previ
             continue
         partner, partner_head = min(partners, key=lambda fh: abs(view_turn_rad(previous.odom, fh[1], odom, head)))
         usable = usable_pair(previous.odom, partner_head, odom, head, p)
-        out.append(ground_evidence(frame.image, partner.image, calib, head, partner_head, odom.relative_to(previous.odom),
-                                   camera_height_m, mask, p) if usable else None)  # fmt: skip
+        motion = odom.relative_to(previous.odom)
+        out.append(ground_evidence(frame.image, partner.image, calib, head, partner_head, motion, camera_height_m,
+                                   mask, p) if usable else None)  # fmt: skip
     return out
 
 

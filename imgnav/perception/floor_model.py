@@ -8,7 +8,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from imgnav.params import FloorParams
-from imgnav.perception.histogram import blend_histograms, entropy_threshold, histogram_from_bins, hsv_bins_from_image, n_bins
+from imgnav.perception.histogram import (
+    blend_histograms,
+    entropy_threshold,
+    histogram_from_bins,
+    hsv_bins_from_image,
+    n_bins,
+)
 
 
 @dataclass(frozen=True, slots=True)

@@ -74,7 +74,8 @@ def project_points(points: FloatArray, calib: CameraCalibration, head: HeadAngle
 
 
 def pixel_ranges(calib: CameraCalibration, head: HeadAngles, camera_height_m: float) -> FloatArray:
-    """(H, W) ground range of every pixel's floor point ([S08] II-B, :func:`floor_points_from_pixels`); inf above the horizon."""
+    """(H, W) ground range of every pixel's floor point ([S08] II-B, :func:`floor_points_from_pixels`); inf above
+    the horizon."""
     ys, xs = np.mgrid[0 : calib.height_px, 0 : calib.width_px]
     pixels = np.stack([xs.ravel(), ys.ravel()], axis=1).astype(np.float64)
     ranges, _ = floor_points_from_pixels(pixels, calib, head, camera_height_m)
@@ -168,7 +169,8 @@ def ground_evidence(image_now: NDArray[np.uint8], image_before: NDArray[np.uint8
     valid = cv2.erode(valid.astype(np.uint8), np.ones((k + 2, k + 2), np.uint8)) > 0  # whole windows only
     t = params.shift_px
     ncc_ground = _tolerant_ncc(now, warp_ground, k, t)
-    rival = np.maximum(_tolerant_ncc(now, warp_far, k, t), np.where(warp_wall >= 0.0, _tolerant_ncc(now, warp_wall, k, t), -1.0))
+    ncc_wall = np.where(warp_wall >= 0.0, _tolerant_ncc(now, warp_wall, k, t), -1.0)
+    rival = np.maximum(_tolerant_ncc(now, warp_far, k, t), ncc_wall)
     textured = valid & (std >= params.min_std)
     on = textured & (ncc_ground >= params.on_ncc) & (ncc_ground >= rival + params.on_margin)
     off = valid & (std >= params.off_min_std) & (ncc_ground < params.off_ncc) & (rival >= ncc_ground + params.on_margin)
@@ -211,7 +213,7 @@ def _best_heading(now: NDArray[np.float32], before: NDArray[np.float32], ground:
     """The heading offset (in ``+-heading_search_rad``) whose ground warp best matches the known floor."""
     if align.sum() < 200 or params.heading_search_rad <= 0.0:
         return 0.0
-    steps = int(round(params.heading_search_rad / params.heading_step_rad))
+    steps = round(params.heading_search_rad / params.heading_step_rad)
     best, best_score = 0.0, -math.inf
     shape = now.shape
     for offset in np.arange(-steps, steps + 1) * params.heading_step_rad:
@@ -235,9 +237,8 @@ def _warp(before: NDArray[np.float32], points_now: FloatArray, motion: Pose2D, c
     pixels, ahead = project_points(moved, calib, head_before, camera_height_m)
     map_x = np.where(ahead, pixels[:, 0], -1e4).reshape(shape).astype(np.float32)
     map_y = np.where(ahead, pixels[:, 1], -1e4).reshape(shape).astype(np.float32)
-    out: NDArray[np.float32] = cv2.remap(before, map_x, map_y, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT,
-                                         borderValue=-1.0)  # fmt: skip
-    return out
+    out = cv2.remap(before, map_x, map_y, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=-1.0)
+    return np.asarray(out, dtype=np.float32)
 
 
 def _grey(image: NDArray[np.uint8], sigma: float) -> NDArray[np.float32]:

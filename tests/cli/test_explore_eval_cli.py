@@ -24,7 +24,7 @@ def recorded(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, 
 def test_eval_explore_run_gives_the_coverage_the_simulated_run_reported(recorded: tuple[Path, dict[str, object]]
                                                                          ) -> None:  # fmt: skip
     folder, report = recorded
-    assert report["record"] == "RUN.mcap" and report["frames_recorded"] == (7 + 8) + 2 * (3 + 8)  # the first stop looks all round
+    assert report["record"] == "RUN.mcap" and report["frames_recorded"] == 7 + 8 + 2 * (3 + 8)  # first stop: all round
     result = imgnav("eval", "explore", "RUN.mcap", "--world", "lab", "--json", cwd=folder)
     assert result.returncode == 0, result.stderr
     (run,) = json.loads(result.stdout)["runs"]

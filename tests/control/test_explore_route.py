@@ -59,7 +59,7 @@ def _short_run(stops: int) -> tuple[SimRobot, DriftingOdometry, Params, object]:
 
 @pytest.mark.parametrize("error_deg", [0.0, 6.0, -9.0])
 def test_the_heading_drift_since_a_node_is_measured_from_one_view(error_deg: float) -> None:
-    sim, robot, params, result = _short_run(2)
+    _, robot, params, result = _short_run(2)
     last = len(result.graph.nodes) - 1  # the robot stands at its last node
     robot.turn(math.radians(30.0))
     robot.error_rad = math.radians(error_deg)  # the odometry now believes a turn of 30 + error

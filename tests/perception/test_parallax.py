@@ -45,7 +45,8 @@ def test_a_floor_point_projects_where_the_hand_computed_pixel_is() -> None:
     # camera frame: forward along the view axis X = d cos(alpha), right Y = d sin(alpha), down h
     forward, right = d * math.cos(alpha), d * math.sin(alpha)
     depth = forward * math.cos(TILT) + H_M * math.sin(TILT)
-    expect = (CALIB.cx + CALIB.fx * right / depth, CALIB.cy + CALIB.fy * (H_M * math.cos(TILT) - forward * math.sin(TILT)) / depth)
+    row = CALIB.cy + CALIB.fy * (H_M * math.cos(TILT) - forward * math.sin(TILT)) / depth
+    expect = (CALIB.cx + CALIB.fx * right / depth, row)
     assert pixels[0] == pytest.approx(expect, abs=1e-9)
 
 
@@ -53,7 +54,8 @@ def test_a_floor_point_projects_where_the_hand_computed_pixel_is() -> None:
 def test_floor_points_of_every_pixel_project_back_onto_it(distorted: bool) -> None:
     calib = CALIB
     if distorted:
-        calib = CameraCalibration(320, 240, CALIB.K, np.array([-0.2, 0.05, 0.001, -0.001, 0.0]), DistortionModel.PLUMB_BOB)
+        lens = np.array([-0.2, 0.05, 0.001, -0.001, 0.0])
+        calib = CameraCalibration(320, 240, CALIB.K, lens, DistortionModel.PLUMB_BOB)
     head = HeadAngles(math.radians(-35.0), TILT)
     rays = view_rays(calib, head)
     down = -rays[:, 2]
@@ -130,8 +132,12 @@ def test_vinyl_beyond_the_oak_is_found_to_be_floor(oak: FloorModel) -> None:
     assert iou(after) > iou(mask) + 0.2
 
 
-@pytest.mark.parametrize(("end", "yaw", "pan"), [((7.6, 5.0), 0.0, 0.0), ((7.5, 5.0), 90.0, 50.0), ((7.5, 5.0), 90.0, -50.0)])
-def test_walls_beyond_the_boundary_are_not_floor(oak: FloorModel, end: tuple[float, float], yaw: float, pan: float) -> None:
+WALLS = [((7.6, 5.0), 0.0, 0.0), ((7.5, 5.0), 90.0, 50.0), ((7.5, 5.0), 90.0, -50.0)]  # east wall ahead, either side
+
+
+@pytest.mark.parametrize(("end", "yaw", "pan"), WALLS)
+def test_walls_beyond_the_boundary_are_not_floor(oak: FloorModel, end: tuple[float, float], yaw: float,
+                                                 pan: float) -> None:  # fmt: skip
     _, _, evidence, region, truth = _pair("corridor-t", end, yaw, oak, pan_deg=pan)
     assert region is None
     assert (evidence.off & ~truth).sum() >= 0.8 * evidence.off.sum()  # off-the-ground pixels are not floor
