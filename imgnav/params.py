@@ -272,7 +272,6 @@ class ParallaxParams:
     """
 
     learn_new_floor: bool = True  # off: exploration uses the colour model alone ([S08] II-A)
-    veto_obstacles: bool = False  # pixels the parallax shows standing up are never floor (off: corridor-t fell to 36%)
     min_baseline_m: float = 0.25  # the earlier view must lie this far back at least (too little parallax below)...
     max_baseline_m: float = 0.80  # ...and no farther (too little overlap, too much odometry drift)
     max_view_turn_rad: float = math.radians(30.0)  # the two views' headings (robot yaw + pan) at most this apart

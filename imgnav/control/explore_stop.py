@@ -71,20 +71,16 @@ def observe(robot: Robot, model: FloorModel | None, params: Params, camera_heigh
     floor_views = tuple(robot.capture(pan, cap.floor_tilt_rad) for pan in pans)
     masks, model = _segment(floor_views, model, params)
     learned = False
-    evidence: list[GroundEvidence | None] = [None] * len(floor_views)
-    if previous is not None and (params.parallax.learn_new_floor or params.parallax.veto_obstacles):
-        evidence = _evidence(floor_views, masks, previous, odom, params, camera_height_m, robot.calibration)
-    if params.parallax.learn_new_floor and model is not None and model.frames > 0 and any(evidence):
-        taught = _learn_new_floor(floor_views, masks, evidence, model, params, camera_height_m, robot.calibration)
+    evidence = (_evidence(floor_views, masks, previous, odom, params, camera_height_m, robot.calibration)
+                if previous is not None and params.parallax.learn_new_floor else [])  # fmt: skip
+    if model is not None and model.frames > 0 and any(evidence):
+        taught = _learn_new_floor(floor_views, masks, evidence, model, params)
         if taught is not None:  # a new floor: segment again, and look all round (its extent is unknown)
             more = tuple(pan for pan in cap.first_stop_pans_rad if min(abs(pan - p) for p in pans) > 0.2)
             pans = (*pans, *more)
             floor_views = floor_views + tuple(robot.capture(pan, cap.floor_tilt_rad) for pan in more)
             masks, model = _segment(floor_views, taught, params)
-            evidence = [*evidence, *([None] * len(more))]
             learned = True
-    if params.parallax.veto_obstacles:  # what stands up is not floor, whatever its colour
-        masks = [m if e is None else m & ~e.off for m, e in zip(masks, evidence, strict=True)]
     calibs = [frame.calibration or robot.calibration for frame in floor_views]
     plots = [
         polar_from_mask(mask, calib, HeadAngles(pan, cap.floor_tilt_rad), camera_height_m, params.horizon)
@@ -113,6 +109,7 @@ def _evidence(frames: Sequence[Frame], masks: Sequence[NDArray[np.bool_]], previ
     """Each view's ground-plane parallax against the previous stop's view facing most alike (None: no usable pair)."""
     p = params.parallax
     partners = [(f, f.head) for f in previous.floor_views if f.head is not None]
+    motion = odom.relative_to(previous.odom)
     out: list[GroundEvidence | None] = []
     for frame, mask in zip(frames, masks, strict=True):
         head, calib = frame.head, frame.calibration or calibration
@@ -121,21 +118,17 @@ def _evidence(frames: Sequence[Frame], masks: Sequence[NDArray[np.bool_]], previ
             continue
         partner, partner_head = min(partners, key=lambda fh: abs(view_turn_rad(previous.odom, fh[1], odom, head)))
         usable = usable_pair(previous.odom, partner_head, odom, head, p)
-        motion = odom.relative_to(previous.odom)
         out.append(ground_evidence(frame.image, partner.image, calib, head, partner_head, motion, camera_height_m,
                                    mask, p) if usable else None)  # fmt: skip
     return out
 
 
 def _learn_new_floor(frames: Sequence[Frame], masks: Sequence[NDArray[np.bool_]],
-                     evidence: Sequence[GroundEvidence | None], model: FloorModel, params: Params,
-                     camera_height_m: float, calibration: CameraCalibration) -> FloorModel | None:  # fmt: skip
+                     evidence: Sequence[GroundEvidence | None], model: FloorModel,
+                     params: Params) -> FloorModel | None:  # fmt: skip
     """The model taught the first new-floor region the views' parallax shows, or None."""
     for frame, mask, seen in zip(frames, masks, evidence, strict=True):
-        if seen is None or frame.head is None:
-            continue
-        region = new_floor_region(mask, seen, frame.calibration or calibration, frame.head, camera_height_m,
-                                  params.parallax)  # fmt: skip
+        region = None if seen is None else new_floor_region(mask, seen, params.parallax)
         if region is not None:
             return learn_floor_region(model, frame.image, region, params.floor)
     return None

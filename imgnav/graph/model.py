@@ -142,10 +142,9 @@ class RelativePose:
     @staticmethod
     def between(a: Pose2D, b: Pose2D) -> RelativePose:
         """The relative pose of two planar poses in one frame (odometry or ground truth)."""
-        dx, dy = b.x_m - a.x_m, b.y_m - a.y_m
-        c, s = math.cos(a.yaw_rad), math.sin(a.yaw_rad)
-        lx, ly = c * dx + s * dy, -s * dx + c * dy
-        return RelativePose(_wrap(b.yaw_rad - a.yaw_rad), math.atan2(ly, lx), math.hypot(dx, dy))
+        local = b.relative_to(a)
+        distance = math.hypot(b.x_m - a.x_m, b.y_m - a.y_m)
+        return RelativePose(_wrap(b.yaw_rad - a.yaw_rad), math.atan2(local.y_m, local.x_m), distance)
 
 
 def _wrap(angle: float) -> float:

@@ -103,11 +103,13 @@ def boundary_ranges(mask: Mask, ranges: FloatArray) -> tuple[NDArray[np.intp], F
 
 @dataclass(frozen=True, slots=True, eq=False)
 class GroundEvidence:
-    """Per pixel of the current view: on the ground, off it, textured enough to say; and the heading fix."""
+    """Per pixel of the current view: on the ground, off it, textured enough to say, its floor point's
+    ground range (:func:`pixel_ranges`); and the heading fix."""
 
     on: Mask
     off: Mask
     textured: Mask
+    ranges: FloatArray
     heading_correction_rad: float
 
 
@@ -175,11 +177,10 @@ def ground_evidence(image_now: NDArray[np.uint8], image_before: NDArray[np.uint8
     on = textured & (ncc_ground >= params.on_ncc) & (ncc_ground >= rival + params.on_margin)
     off = valid & (std >= params.off_min_std) & (ncc_ground < params.off_ncc) & (rival >= ncc_ground + params.on_margin)
     off &= cv2.blur(off.astype(np.float32), (5, 5)) >= 0.3  # clustered: a lone misfit is noise
-    return GroundEvidence(on=on, off=off, textured=textured, heading_correction_rad=correction)
+    return GroundEvidence(on=on, off=off, textured=textured, ranges=ranges, heading_correction_rad=correction)
 
 
-def new_floor_region(floor_mask: Mask, evidence: GroundEvidence, calib: CameraCalibration, head: HeadAngles,
-                     camera_height_m: float, params: ParallaxParams) -> Mask | None:  # fmt: skip
+def new_floor_region(floor_mask: Mask, evidence: GroundEvidence, params: ParallaxParams) -> Mask | None:
     """The region beyond the floor boundary when the parallax says it is floor too, else None.
 
     The region: per column, the pixels above the floor run from ``region_gap_m`` beyond its boundary
@@ -187,8 +188,7 @@ def new_floor_region(floor_mask: Mask, evidence: GroundEvidence, calib: CameraCa
     ``cell_px`` hold ``cell_min_pixels`` on-pixels, off cells are at most ``max_off_cells_ratio`` of
     them and off pixels at most ``max_off_ratio`` of the on pixels.
     """
-    shape = floor_mask.shape
-    ranges = pixel_ranges(calib, head, camera_height_m)
+    shape, ranges = floor_mask.shape, evidence.ranges
     tops, boundary = boundary_ranges(floor_mask, ranges)
     rows = np.arange(shape[0])[:, None]
     region = (

@@ -109,7 +109,7 @@ def _pair(world_name: str, end_xy: tuple[float, float], yaw_deg: float, model: F
     p = ParallaxParams()
     evidence = ground_evidence(now.image, before.image, robot.calibration, head, head, motion, robot.camera_height_m,
                                mask, p)  # fmt: skip
-    region = new_floor_region(mask, evidence, robot.calibration, head, robot.camera_height_m, p)
+    region = new_floor_region(mask, evidence, p)
     assert now.truth is not None and now.truth.floor_mask is not None
     return now, mask, evidence, region, now.truth.floor_mask
 
