@@ -143,6 +143,7 @@ class FrontierParams:
     min_width_rad: float = math.radians(30.0)  # [S08] II-B: c = 30 deg, the robot's passable width
     min_range_m: float = 0.25  # [S08] II-B: D = 25 cm, the nearest floor a tilted camera sees
     split_width_rad: float = math.radians(60.0)  # [S08] II-B: wider than 60 deg splits in two
+    open_view_frontiers: bool = True  # ...and a run seen free as far as seen that neither half points into is one too
 
 
 # --- features and the topological graph ([S08] Sect. II-C/D, [M07] III-B); owned by imgnav/graph/ ---
@@ -259,6 +260,8 @@ class ExploreParams:
     back_off_m: float = 0.10  # after a bump, reverse this far
     route_weights: str = "s08"  # [S08] II-D: backtrack over the travel-time weights
     look_ahead: bool = False  # after turning to a frontier, a floor view straight ahead re-checks the free range
+    check_drive: bool = True  # a drive creeps check_creep_m, looks again, and the two views' parallax finds obstacles
+    check_creep_m: float = 0.10  # ...the check's baseline (half the drive when that is shorter)
     backtrack: str = "odometry"  # how a backtracking route is driven: "odometry" (go-to-pose) or "servo" ([S08] II-D)
 
 
@@ -282,6 +285,8 @@ class ParallaxParams:
     shift_px: int = 1  # each correlation is the best over the warp shifted this far along x or y (odometry slack)
     min_std: float = 2.0  # grey-level std a window needs to count as textured
     align_min_std: float = 6.0  # ...and to take part in the heading search
+    min_epipolar_share: float = 0.15  # ...and whose gradient runs this much along its epipolar line (not texture all
+    # hypotheses match alike: lines parallel to the motion)
     on_ncc: float = 0.7  # on the ground: the ground plane's correlation reaches this...
     on_margin: float = 0.2  # ...beating a wall at the boundary and the plane at infinity by this much
     off_ncc: float = 0.4  # off the ground: a window the ground plane explains worse than this...
@@ -293,6 +298,12 @@ class ParallaxParams:
     min_cells: int = 8  # a new floor needs this many on cells...
     max_off_cells_ratio: float = 1.0 / 3.0  # ...at most this share of them off cells
     max_off_ratio: float = 0.15  # ...and off pixels at most this share of the on pixels
+    # a drive's check (ExploreParams.check_drive): off-the-ground pixels on the colour model's floor
+    obstacle_column_px: int = 9  # an off pixel's column, this wide, is searched for ground beyond it...
+    obstacle_beyond_on_ratio: float = 0.25  # ...and it counts when at most this many on-pixels per off-pixel lie there
+    obstacle_cell_min_pixels: int = 8  # a cell (cell_px) with this many counted pixels is an obstacle cell...
+    obstacle_min_cells: int = 2  # ...and an obstacle needs this many
+    obstacle_height_m: float = 0.10  # an off pixel's point is taken this high: it stands (h - z) / h of its floor range
 
 
 @dataclass(frozen=True, slots=True)

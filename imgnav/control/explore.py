@@ -22,6 +22,7 @@ from enum import StrEnum
 
 import numpy as np
 
+from imgnav.control.drive_check import CheckResult, check_drive
 from imgnav.control.explore_frontier import (
     FrontierBook,
     Point,
@@ -138,7 +139,7 @@ class _Run:
         if motion.bumped:
             self.collisions += 1
             self.felt(motion.odom, math.copysign(1.0, distance_m))
-            self.robot.move(-self.params.explore.back_off_m)
+            self.robot.move(-math.copysign(self.params.explore.back_off_m, distance_m))
             self.odometry_m += self.params.explore.back_off_m
         return motion.bumped
 
@@ -183,6 +184,26 @@ class _Run:
         half = e.robot_radius_m + e.clearance_m
         return free_distance_m(polar, 0.0, half, self.book.seen_m) - half
 
+    def check(self, distance_m: float, creep_m: float) -> CheckResult:
+        """:func:`check_drive` with the run's floor model; a bump while creeping is a collision like any."""
+        result = check_drive(self.robot, self.model, self.params, self.camera_height_m, distance_m, creep_m)
+        self.odometry_m += result.crept_m
+        if result.bumped:
+            self.collisions += 1
+            self.felt(self.robot.odometry(), 1.0)
+            self.robot.move(-self.params.explore.back_off_m)
+            self.odometry_m += self.params.explore.back_off_m
+        return result
+
+    def route_check(self, distance_m: float, creep_m: float) -> CheckResult:
+        """:func:`check_drive` for a route's follower (which books the distance and any bump itself)."""
+        return check_drive(self.robot, self.model, self.params, self.camera_height_m, distance_m, creep_m)
+
+    def ahead_of(self, pose: Pose2D) -> float:
+        """How far ``pose`` lies ahead of the robot along its heading (odometry), metres."""
+        now = self.robot.odometry()
+        return (pose.x_m - now.x_m) * math.cos(now.yaw_rad) + (pose.y_m - now.y_m) * math.sin(now.yaw_rad)
+
     def result(self, reason: ExploreEnd, policy: ExplorePolicy) -> ExploreResult:
         return ExploreResult(self.graph, tuple(self.stops), self.travelled_m, self.collisions, reason, policy)
 
@@ -203,9 +224,19 @@ def _try_frontier(run: _Run, here: ExploreStop, frontier: TrackedFrontier) -> Ex
         return None
     frontier.open = False  # [S08] Alg. 1 line 14: the destination leaves the list
     run.robot.turn(bearing)
-    if run.params.explore.look_ahead:
+    e = run.params.explore
+    if e.look_ahead:
         step = min(step, run.look_ahead())
-        if step < run.params.explore.min_move_m:
+        if step < e.min_move_m:
+            return None
+    if e.check_drive:
+        at_stop = run.robot.odometry()
+        creep = min(e.check_creep_m, step / 2.0)
+        rest, step = step - creep, run.check(step, creep).free_m
+        if step < min(e.min_move_m, rest - 1e-3):  # an obstacle the colours missed: back to the stop, blocked
+            run.move(run.ahead_of(at_stop))
+            frontier.blocked_at.add(here.node)
+            frontier.open = len(frontier.blocked_at) < MAX_BLOCKED
             return None
     run.move(step)
     return run.stop(here.node)
@@ -223,7 +254,8 @@ def _backtrack(run: _Run, here: ExploreStop, follower: RouteFollower) -> Explore
         for f in run.book.frontiers:  # unreachable over driven legs: give them up
             f.open = f.open and f.node not in targets
         return _backtrack(run, here, follower) if run.book.open_nodes() else None
-    outcome = follower(run.robot, run.graph, route.nodes, run.params, same_place=run.same_place)
+    check = run.route_check if run.params.explore.check_drive else None
+    outcome = follower(run.robot, run.graph, route.nodes, run.params, same_place=run.same_place, check=check)
     run.odometry_m += outcome.driven_m
     run.collisions += int(outcome.bumped)
     if outcome.bumped:  # the follower backed off straight after the bump: the contact lies ahead of it

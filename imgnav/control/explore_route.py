@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from itertools import pairwise
 from typing import Protocol
 
+from imgnav.control.drive_check import DriveCheck
 from imgnav.control.heading import heading_drift_rad
 from imgnav.control.robot import Motion, Robot
 from imgnav.control.servo import Servo
@@ -36,14 +37,17 @@ class RouteOutcome:
 
 class RouteFollower(Protocol):
     """How a route is driven: the robot, the map, the node ids (current node first), the parameters;
-    ``same_place`` lists legs between two nodes made at one place (a revisit), which need no drive."""
+    ``same_place`` lists legs between two nodes made at one place (a revisit), which need no drive;
+    ``check`` looks along each move before it is made (:mod:`imgnav.control.drive_check`)."""
 
     def __call__(self, robot: Robot, graph: MapGraph, route: Sequence[int], params: Params, *,
-                 same_place: Collection[tuple[int, int]] = ()) -> RouteOutcome: ...  # fmt: skip
+                 same_place: Collection[tuple[int, int]] = (),
+                 check: DriveCheck | None = None) -> RouteOutcome: ...  # fmt: skip
 
 
 def follow_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Params, *,
-                 same_place: Collection[tuple[int, int]] = ()) -> RouteOutcome:  # fmt: skip
+                 same_place: Collection[tuple[int, int]] = (),
+                 check: DriveCheck | None = None) -> RouteOutcome:  # fmt: skip
     """Drive ``route`` leg by leg on odometry, each leg as it was driven, its heading fixed by sight.
 
     Each leg (a, b) is driven as the stored odometry poses of its two nodes give it (their
@@ -54,6 +58,9 @@ def follow_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Pa
     ``same_place`` (either order) is not driven: its two nodes were made at one place, and their
     stored poses differ by the odometry's drift between the visits, not by a motion. Moves are at
     most ``capture.stop_spacing_m``; on a bump it backs off ``explore.back_off_m`` and gives up.
+    With ``check``, each move first creeps and looks (:func:`imgnav.control.drive_check.check_drive`):
+    an obstacle standing more than ``explore.clearance_m`` into the move ends the route there (the
+    odometry's drift has brought the leg too near something).
 
     Args:
         robot: the robot.
@@ -61,6 +68,7 @@ def follow_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Pa
         route: node ids, the robot's current node first.
         params: step length, back-off and SIFT settings.
         same_place: legs between nodes made at one place.
+        check: the drive check, or None to drive blind.
     """
     step, driven, drift = params.capture.stop_spacing_m, 0.0, 0.0
     extract = SiftExtractor(params.features)
@@ -77,12 +85,20 @@ def follow_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Pa
         robot.turn(wrap(math.atan2(b.y_m - a.y_m, b.x_m - a.x_m) - robot.odometry().yaw_rad - drift))
         while distance > 1e-3:
             leg = min(step, distance)
-            motion = robot.move(leg)
-            driven += leg
-            if motion.bumped:
+            distance -= leg
+            seen = None if check is None else check(leg, min(params.explore.check_creep_m, leg / 2.0))
+            if seen is not None:
+                driven += seen.crept_m
+                leg -= seen.crept_m
+                if not seen.bumped and seen.free_m + params.explore.clearance_m < leg:
+                    return RouteOutcome(False, False, driven, (start, node))
+            bumped = seen.bumped if seen is not None else False
+            if not bumped:
+                bumped = robot.move(leg).bumped
+                driven += leg
+            if bumped:
                 robot.move(-params.explore.back_off_m)
                 return RouteOutcome(False, True, driven + params.explore.back_off_m, (start, node))
-            distance -= leg
     return RouteOutcome(True, False, driven)
 
 
@@ -116,14 +132,16 @@ class _Metered:
 
 
 def servo_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Params, *,
-                same_place: Collection[tuple[int, int]] = ()) -> RouteOutcome:  # fmt: skip
+                same_place: Collection[tuple[int, int]] = (),
+                check: DriveCheck | None = None) -> RouteOutcome:  # fmt: skip
     """[S08] II-D: look-and-move visual servoing to each node of ``route`` after the first in turn.
 
     Each waypoint is reached by :meth:`Servo.to_node` (P3P on the map's triangulated views, the
     pose guess carried by odometry from the node's stored odometry pose); intermediate waypoints
     with ``servo.via_tolerance_m``, the last with ``servo.tolerance_m``. The first waypoint the
     servo cannot reach ends the route (not reached; the caller makes a stop where the robot is).
-    ``same_place`` is not needed: the servo looks where each node is.
+    ``same_place`` is not needed: the servo looks where each node is; nor is ``check``: its moves
+    are short and towards views it has matched.
     """
     metered = _Metered(robot)
     servo = Servo(graph, SiftExtractor(params.features), params)

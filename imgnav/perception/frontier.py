@@ -84,13 +84,35 @@ def _frontier(polar: PolarRange, first_edge: float, width_bins: float) -> Fronti
     )
 
 
+def _open_views(polar: PolarRange, first: int, length: int, params: FrontierParams,
+                halves: list[Frontier]) -> list[Frontier]:  # fmt: skip
+    """Inside a split interval, runs of "free as far as seen" samples at least c wide that neither half's
+    median falls in: each a frontier along its median (the halves' finite ranges would hide them)."""
+    n, step = polar.ranges_m.size, polar.angle_increment_rad
+    index = (first + np.arange(length)) % n
+    far = np.isinf(polar.ranges_m[index])
+    out = []
+    for start, run in _free_runs(far, False):
+        if run * step < params.min_width_rad - _WIDTH_TOLERANCE_RAD:
+            continue
+        lo = polar.angle_min_rad + (first + start - 0.5) * step
+        covered = any(0.0 <= wrap_angle(h.bearing_rad - lo) <= run * step for h in halves)
+        if not covered:
+            out.append(_frontier(polar, first + start - 0.5, float(run)))
+    return out
+
+
 def detect_frontiers(polar: PolarRange, params: FrontierParams, heading_rad: float = 0.0) -> list[Frontier]:
     """Free intervals of ``polar`` at least ``min_width_rad`` wide, nearest the heading first.
 
     [S08] Sect. II-B: scan the plot for continuous free intervals spanning at least c at a
     distance of at least D; a frontier heads along the interval's median angle theta' at distance
     d(theta'); an interval wider than ``split_width_rad`` is split into two equal halves, each a
-    frontier; frontiers closer to the robot's heading come first.
+    frontier; frontiers closer to the robot's heading come first. With
+    ``params.open_view_frontiers`` (not in [S08]) a split interval also yields a frontier along each
+    run of "free as far as seen" samples at least c wide that neither half's median falls in: a
+    corridor going on straight ahead of a wide-open view, which the halves (at +-c either side, at
+    their finite ranges) would hide.
 
     Args:
         polar: the plot, ascending bearings (``angle_increment_rad`` > 0), robot frame.
@@ -121,6 +143,8 @@ def detect_frontiers(polar: PolarRange, params: FrontierParams, heading_rad: flo
         if length * step > params.split_width_rad + _WIDTH_TOLERANCE_RAD:
             half = length / 2.0
             frontiers += [_frontier(polar, edge, half), _frontier(polar, edge + half, half)]
+            if params.open_view_frontiers:
+                frontiers += _open_views(polar, first, length, params, frontiers[-2:])
         else:
             frontiers.append(_frontier(polar, edge, float(length)))
     return sorted(frontiers, key=lambda f: (abs(wrap_angle(f.bearing_rad - heading_rad)), f.bearing_rad))

@@ -174,7 +174,8 @@ def ground_evidence(image_now: NDArray[np.uint8], image_before: NDArray[np.uint8
     ncc_wall = np.where(warp_wall >= 0.0, _tolerant_ncc(now, warp_wall, k, t), -1.0)
     rival = np.maximum(_tolerant_ncc(now, warp_far, k, t), ncc_wall)
     textured = valid & (std >= params.min_std)
-    on = textured & (ncc_ground >= params.on_ncc) & (ncc_ground >= rival + params.on_margin)
+    informative = _across_epipolar(now, calib, head_now, moved, camera_height_m, k) >= params.min_epipolar_share
+    on = textured & informative & (ncc_ground >= params.on_ncc) & (ncc_ground >= rival + params.on_margin)
     off = valid & (std >= params.off_min_std) & (ncc_ground < params.off_ncc) & (rival >= ncc_ground + params.on_margin)
     off &= cv2.blur(off.astype(np.float32), (5, 5)) >= 0.3  # clustered: a lone misfit is noise
     return GroundEvidence(on=on, off=off, textured=textured, ranges=ranges, heading_correction_rad=correction)
@@ -205,6 +206,75 @@ def new_floor_region(floor_mask: Mask, evidence: GroundEvidence, params: Paralla
     if on_cells < params.min_cells or off_cells > params.max_off_cells_ratio * on_cells:
         return None
     return region if n_off <= params.max_off_ratio * n_on else None
+
+
+def obstacle_point(floor_mask: Mask, evidence: GroundEvidence, calib: CameraCalibration, head: HeadAngles,
+                   camera_height_m: float, bearing_rad: float, half_width_m: float, reach_m: float,
+                   params: ParallaxParams) -> tuple[float, float] | None:  # fmt: skip
+    """The nearest obstacle the parallax shows on the colour model's floor in a drive's band, or None.
+
+    The band: robot-frame floor points ahead along ``bearing_rad``, at most ``half_width_m`` to either
+    side and ``reach_m`` along. An off-the-ground pixel that the floor mask calls floor counts when its
+    column (``obstacle_column_px`` wide) shows little ground beyond it (at most
+    ``obstacle_beyond_on_ratio`` on-pixels per off-pixel above it: an obstacle hides what lies behind
+    it; a misfit on a floor line has floor beyond it) and lies in one of at least
+    ``obstacle_min_cells`` cells holding ``obstacle_cell_min_pixels`` such pixels. Its ray meets the
+    floor beyond the obstacle: each pixel's point is taken ``obstacle_height_m`` high, at (h - z) / h of
+    its floor range (higher points lie nearer still, and only low ones matter to the band anyway).
+
+    Returns:
+        (x, y) robot frame, metres, of the nearest such point along the bearing; None when there is none.
+    """
+    shape = floor_mask.shape
+    rays = view_rays(calib, head)
+    below = rays[:, 2] < -1e-6
+    shrink = max(camera_height_m - params.obstacle_height_m, 0.0) / camera_height_m
+    scale = np.where(below, shrink * camera_height_m / np.maximum(-rays[:, 2], 1e-6), 0.0)
+    gx, gy = rays[:, 0] * scale, rays[:, 1] * scale
+    c, s = math.cos(bearing_rad), math.sin(bearing_rad)
+    along, across = (gx * c + gy * s).reshape(shape), np.abs(-gx * s + gy * c).reshape(shape)
+    band = below.reshape(shape) & (along > 0.0) & (along <= reach_m) & (across <= half_width_m)
+    kernel = np.ones((1, params.obstacle_column_px), np.float32)
+    on_cols = cv2.filter2D(evidence.on.astype(np.float32), -1, kernel, borderType=cv2.BORDER_CONSTANT)
+    off_cols = cv2.filter2D(evidence.off.astype(np.float32), -1, kernel, borderType=cv2.BORDER_CONSTANT)
+    hidden = np.cumsum(on_cols, axis=0) <= params.obstacle_beyond_on_ratio * np.cumsum(off_cols, axis=0)
+    off = evidence.off & floor_mask & band & hidden
+    cell = params.cell_px
+    counts = _cell_counts(off, cell)
+    full = counts >= params.obstacle_cell_min_pixels
+    if int(full.sum()) < params.obstacle_min_cells:
+        return None
+    kept = np.zeros(shape, dtype=bool)
+    kept[: full.shape[0] * cell, : full.shape[1] * cell] = np.kron(full, np.ones((cell, cell), dtype=bool))
+    kept &= off
+    index = int(np.argmin(np.where(kept, along, np.inf)))
+    return float(gx[index]), float(gy[index])
+
+
+def _across_epipolar(now: NDArray[np.float32], calib: CameraCalibration, head_now: HeadAngles, motion: Pose2D,
+                     camera_height_m: float, k: int) -> NDArray[np.float32]:  # fmt: skip
+    """Per pixel, the share of the window's gradient energy along its epipolar line (0..1).
+
+    Every hypothesis moves a pixel along its epipolar line (towards or away from the epipole, the
+    image of the earlier camera centre), so texture that runs along that line (a wall's horizontal
+    joints while driving along the wall: they vanish at the epipole) matches all of them alike and
+    says nothing; only gradient across the line (along the line's direction) tells them apart.
+    """
+    c, s = math.cos(motion.yaw_rad), math.sin(motion.yaw_rad)
+    back = (-(c * motion.x_m + s * motion.y_m), -(-s * motion.x_m + c * motion.y_m))  # earlier centre, now frame
+    alpha, beta = head_now.pan_rad, head_now.tilt_rad
+    forward = back[0] * math.cos(alpha) + back[1] * math.sin(alpha)
+    left = -back[0] * math.sin(alpha) + back[1] * math.cos(alpha)
+    cam = np.array([-left, -forward * math.sin(beta), forward * math.cos(beta)])  # x right, y down, z ahead
+    epipole = calib.K @ cam  # homogeneous: finite or not, the epipolar line through p runs to it
+    ys, xs = np.mgrid[0 : now.shape[0], 0 : now.shape[1]].astype(np.float32)
+    dx, dy = epipole[0] - epipole[2] * xs, epipole[1] - epipole[2] * ys
+    norm = np.maximum(np.hypot(dx, dy), 1e-6)
+    gx, gy = cv2.Sobel(now, cv2.CV_32F, 1, 0, ksize=3), cv2.Sobel(now, cv2.CV_32F, 0, 1, ksize=3)
+    along = cv2.blur(((gx * dx + gy * dy) / norm) ** 2, (k, k))
+    total = cv2.blur(gx * gx + gy * gy, (k, k))
+    out: NDArray[np.float32] = along / np.maximum(total, 1e-6)
+    return out
 
 
 def _best_heading(now: NDArray[np.float32], before: NDArray[np.float32], ground: FloatArray, motion: Pose2D,
@@ -283,6 +353,7 @@ __all__ = [
     "ground_evidence",
     "pixel_ranges",
     "new_floor_region",
+    "obstacle_point",
     "project_points",
     "usable_pair",
     "view_turn_rad",

@@ -16,6 +16,7 @@ from imgnav.perception.floor_model import learn_floor_region
 from imgnav.perception.parallax import (
     ground_evidence,
     new_floor_region,
+    obstacle_point,
     pixel_ranges,
     project_points,
     usable_pair,
@@ -156,3 +157,71 @@ def test_a_rug_is_floor_and_the_furniture_is_not() -> None:
     for end, yaw in (((1.6, 3.85), 90.0), ((3.6, 4.3), 90.0), ((6.55, 0.9), -96.0)):  # chair, desk, south wall
         *_, region, _ = _pair("lab", end, yaw, model)
         assert region is None, (end, yaw)
+
+
+def test_lines_along_the_motion_say_nothing(oak: FloorModel) -> None:
+    # driving up corridor-t's stem looking 50 deg left at its wall: the wall's horizontal tile joints
+    # run along the motion, so they match the ground plane as well as the wall; they must not count
+    _, _, evidence, region, truth = _pair("corridor-t", (7.17, 2.39), 93.0, oak, pan_deg=50.0)
+    assert region is None
+    assert (evidence.on & ~truth).sum() <= 0.15 * max(int(evidence.on.sum()), 1)
+    p = dataclasses.replace(ParallaxParams(), min_epipolar_share=0.0)  # the measure off: the joints count as ground
+    world, yaw, pan = load_world("corridor-t"), math.radians(93.0), math.radians(50.0)
+    robot = SimRobot(world, start=Pose2D(7.17 - 0.5 * math.cos(yaw), 2.39 - 0.5 * math.sin(yaw), yaw), seed=0)
+    head = HeadAngles(pan, TILT)
+    before, odom_before = robot.capture(pan, TILT), robot.odometry()
+    robot.move(0.5)
+    now, odom_now = robot.capture(pan, TILT), robot.odometry()
+    assert now.truth is not None and now.truth.floor_mask is not None
+    mask = segment_floor(now.image, oak).mask
+    loose = ground_evidence(now.image, before.image, robot.calibration, head, head, odom_now.relative_to(odom_before),
+                            robot.camera_height_m, mask, p)  # fmt: skip
+    assert (loose.on & ~now.truth.floor_mask).sum() > 3 * max(int((evidence.on & ~truth).sum()), 1)
+
+
+def _creep(model: FloorModel, world_name: str, x: float, y: float, yaw_deg: float, creep_m: float = 0.10):
+    """Two views straight ahead, ``creep_m`` apart (an explorer's drive check); the obstacle point and the truth."""
+    robot = SimRobot(load_world(world_name), start=Pose2D(x, y, math.radians(yaw_deg)), seed=0)
+    head = HeadAngles(0.0, TILT)
+    before, odom_before = robot.capture(0.0, TILT), robot.odometry()
+    robot.move(creep_m)
+    now, odom_now = robot.capture(0.0, TILT), robot.odometry()
+    mask = segment_floor(now.image, model).mask
+    p = ParallaxParams()
+    evidence = ground_evidence(now.image, before.image, robot.calibration, head, head,
+                               odom_now.relative_to(odom_before), robot.camera_height_m, mask, p)  # fmt: skip
+    point = obstacle_point(mask, evidence, robot.calibration, head, robot.camera_height_m, 0.0, 0.3, 0.8, p)
+    assert now.truth is not None and now.truth.floor_mask is not None and now.truth.ranges is not None
+    return mask, point, now.truth
+
+
+# where the explorer bumped before the check: the lab's south wall (skirting the grout's grey) at
+# two places, its concrete pillar; and open floor, where nothing may be found
+BUMPS = [(4.21, 0.43, 215.0), (0.75, 0.36, -131.0), (3.20, 2.55, 6.0)]
+
+
+@pytest.fixture(scope="module")
+def lab_tiles() -> FloorModel:
+    return _oak_model("lab", Pose2D(5.0, 2.0, 0.0))
+
+
+@pytest.mark.parametrize(("x", "y", "yaw"), BUMPS)
+def test_an_obstacle_the_colours_call_floor_is_found(lab_tiles: FloorModel, x: float, y: float, yaw: float) -> None:
+    mask, point, truth = _creep(lab_tiles, "lab", x, y, yaw)
+    assert (mask & ~truth.floor_mask).sum() > 0.05 * mask.size  # the colour model calls some of it floor
+    assert point is not None
+    ranges = truth.ranges
+    bearings = ranges.angles_rad
+    along, across = ranges.ranges_m * np.cos(bearings), np.abs(ranges.ranges_m * np.sin(bearings))
+    nearest = float(along[(across <= 0.3) & np.isfinite(along)].min())  # the truth's nearest point in the band
+    assert 0.0 < point[0] <= nearest + 0.05
+    assert abs(point[1]) <= 0.3
+
+
+@pytest.mark.parametrize(("x", "y", "yaw"), [(5.5, 2.0, 0.0), (6.0, 1.5, 90.0), (2.0, 1.2, 0.0)])
+def test_open_floor_has_no_obstacle(lab_tiles: FloorModel, x: float, y: float, yaw: float) -> None:
+    _, point, truth = _creep(lab_tiles, "lab", x, y, yaw)
+    ranges = truth.ranges
+    along, across = ranges.ranges_m * np.cos(ranges.angles_rad), np.abs(ranges.ranges_m * np.sin(ranges.angles_rad))
+    assert float(along[(across <= 0.3) & np.isfinite(along)].min()) > 0.8  # the premise: the band is clear to the reach
+    assert point is None

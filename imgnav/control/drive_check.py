@@ -1,0 +1,71 @@
+"""A drive's safety check by sight: creep a little, look again, and find obstacles by motion parallax.
+
+[S08] II-A finds the floor by colour, and a wall or pillar of the floor's colours (a skirting the
+grout's grey, a concrete pillar) is floor to it: a robot that trusts the colours drives into it.
+Before a drive the robot looks straight along it, creeps a few centimetres, and looks again; the
+two views' ground-plane parallax (:func:`imgnav.perception.parallax.obstacle_point`) shows what
+stands up from the floor in the drive's band, whatever its colour. Both views face the band, so
+it is seen near and far; the pair is a pure forward motion, the best case for the parallax.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from imgnav.control.robot import Robot
+from imgnav.params import Params
+from imgnav.perception.floor import FloorModel, segment_floor
+from imgnav.perception.parallax import ground_evidence, obstacle_point
+from imgnav.session import HeadAngles
+
+
+@dataclass(frozen=True, slots=True)
+class CheckResult:
+    """What a check found: how far the drive may go on from where the creep ended, and the creep."""
+
+    free_m: float  # metres the rest of the drive may go (the caller keeps the robot's clearance out of it)
+    crept_m: float  # metres crept (already driven)
+    bumped: bool  # the creep itself bumped (free_m is 0; the robot has not backed off)
+
+
+DriveCheck = Callable[[float, float], CheckResult]  # (drive metres, creep metres) -> result; moves the robot
+
+
+def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_height_m: float, distance_m: float,
+                creep_m: float) -> CheckResult:  # fmt: skip
+    """Look along the heading, creep ``creep_m``, look again: how far the rest of a ``distance_m`` drive is free.
+
+    Args:
+        robot: the robot, turned to the drive's heading.
+        model: the carried floor model (None: every pixel is taken for floor by colour).
+        params: capture (the floor tilt), floor, parallax and explore (radius and clearance) parameters.
+        camera_height_m: h, metres.
+        distance_m: the whole drive, metres, creep included.
+        creep_m: the check's baseline, metres.
+
+    Returns:
+        The rest of the drive, ``distance_m`` less the creep, cut short by an obstacle's nearest point
+        less the robot's radius and clearance.
+    """
+    cap, e = params.capture, params.explore
+    head = HeadAngles(0.0, cap.floor_tilt_rad)
+    before, start = robot.capture(0.0, cap.floor_tilt_rad), robot.odometry()
+    if robot.move(creep_m).bumped:
+        return CheckResult(0.0, creep_m, True)
+    now, crept = robot.capture(0.0, cap.floor_tilt_rad), robot.odometry()
+    calib = now.calibration or robot.calibration
+    rest = distance_m - math.hypot(crept.x_m - start.x_m, crept.y_m - start.y_m)
+    mask = np.ones(now.image.shape[:2], dtype=bool) if model is None else segment_floor(now.image, model,
+                                                                                        params.floor).mask  # fmt: skip
+    evidence = ground_evidence(now.image, before.image, calib, head, head, crept.relative_to(start), camera_height_m,
+                               mask, params.parallax)  # fmt: skip
+    half = e.robot_radius_m + e.clearance_m
+    point = obstacle_point(mask, evidence, calib, head, camera_height_m, 0.0, half, rest + half, params.parallax)
+    return CheckResult(rest if point is None else min(rest, point[0] - half), creep_m, False)
+
+
+__all__ = ["CheckResult", "DriveCheck", "check_drive"]
