@@ -291,6 +291,7 @@ class ParallaxParams:
     on_margin: float = 0.2  # ...beating a wall at the boundary and the plane at infinity by this much
     off_ncc: float = 0.4  # off the ground: a window the ground plane explains worse than this...
     off_min_std: float = 6.0  # ...with at least this grey-level std (fainter texture's correlation is noise)
+    off_sweep_m: tuple[float, ...] = (0.3, 0.45, 0.7, 1.1)  # ...that a vertical plane this far (or a rival) fits better
     region_gap_m: float = 0.15  # the region tested starts this far beyond each column's floor boundary...
     region_max_range_m: float = 1.6  # ...and ends at this ground range
     cell_px: int = 16  # evidence is counted in cells this size
@@ -303,6 +304,7 @@ class ParallaxParams:
     obstacle_beyond_on_ratio: float = 0.25  # ...and it counts when at most this many on-pixels per off-pixel lie there
     obstacle_cell_min_pixels: int = 8  # a cell (cell_px) with this many counted pixels is an obstacle cell...
     obstacle_min_cells: int = 2  # ...and an obstacle needs this many
+    obstacle_min_textured_px: int = 300  # a band with fewer textured pixels is too bare to judge: blocked
     obstacle_height_m: float = 0.10  # an off pixel's point is taken this high: it stands (h - z) / h of its floor range
 
 

@@ -20,7 +20,7 @@ from imgnav.control.robot import Robot
 from imgnav.params import Params
 from imgnav.perception.floor import FloorModel, segment_floor
 from imgnav.perception.parallax import ground_evidence, obstacle_point
-from imgnav.session import HeadAngles
+from imgnav.session import Frame, HeadAngles
 
 
 @dataclass(frozen=True, slots=True)
@@ -30,6 +30,7 @@ class CheckResult:
     free_m: float  # metres the rest of the drive may go (the caller keeps the robot's clearance out of it)
     crept_m: float  # metres crept (already driven)
     bumped: bool  # the creep itself bumped (free_m is 0; the robot has not backed off)
+    views: tuple[Frame, ...] = ()  # the floor views it took (before the creep, and after it unless it bumped)
 
 
 DriveCheck = Callable[[float, float], CheckResult]  # (drive metres, creep metres) -> result; moves the robot
@@ -55,7 +56,7 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
     head = HeadAngles(0.0, cap.floor_tilt_rad)
     before, start = robot.capture(0.0, cap.floor_tilt_rad), robot.odometry()
     if robot.move(creep_m).bumped:
-        return CheckResult(0.0, creep_m, True)
+        return CheckResult(0.0, creep_m, True, (before,))
     now, crept = robot.capture(0.0, cap.floor_tilt_rad), robot.odometry()
     calib = now.calibration or robot.calibration
     rest = distance_m - math.hypot(crept.x_m - start.x_m, crept.y_m - start.y_m)
@@ -65,7 +66,7 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
                                mask, params.parallax)  # fmt: skip
     half = e.robot_radius_m + e.clearance_m
     point = obstacle_point(mask, evidence, calib, head, camera_height_m, 0.0, half, rest + half, params.parallax)
-    return CheckResult(rest if point is None else min(rest, point[0] - half), creep_m, False)
+    return CheckResult(rest if point is None else min(rest, point[0] - half), creep_m, False, (before, now))
 
 
 __all__ = ["CheckResult", "DriveCheck", "check_drive"]

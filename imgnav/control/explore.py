@@ -15,6 +15,7 @@ Both policies run the same loop: at every stop capture the floor views and the p
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -47,7 +48,7 @@ from imgnav.graph.plan import Planner
 from imgnav.params import Params
 from imgnav.perception.floor import FloorModel, segment_floor
 from imgnav.perception.horizon import polar_from_mask
-from imgnav.session import HeadAngles, Pose2D
+from imgnav.session import Frame, HeadAngles, Pose2D
 
 
 class ExplorePolicy(StrEnum):
@@ -73,6 +74,7 @@ class ExploreStop:
     observation: Observation
     travelled_m: float
     opened: int  # frontiers it opened (0 for the random walk)
+    looks: tuple[Frame, ...] = ()  # drive checks' floor views taken since the stop before (imgnav.control.drive_check)
 
 
 @dataclass(frozen=True, slots=True)
@@ -107,6 +109,7 @@ class _Run:
         self.odometry_m = 0.0
         self.collisions = 0
         self.contacts: list[Point] = []  # odometry-frame points where the bump sensor fired
+        self.looks: list[Frame] = []  # the drive checks' views since the last stop
 
     @property
     def travelled_m(self) -> float:
@@ -128,7 +131,8 @@ class _Run:
             self.driven.add(key)
             if same_place:
                 self.same_place.add(key)
-        record = ExploreStop(node, obs, self.travelled_m, opened)
+        record = ExploreStop(node, obs, self.travelled_m, opened, tuple(self.looks))
+        self.looks.clear()
         self.stops.append(record)
         return record
 
@@ -186,7 +190,7 @@ class _Run:
 
     def check(self, distance_m: float, creep_m: float) -> CheckResult:
         """:func:`check_drive` with the run's floor model; a bump while creeping is a collision like any."""
-        result = check_drive(self.robot, self.model, self.params, self.camera_height_m, distance_m, creep_m)
+        result = self.route_check(distance_m, creep_m)
         self.odometry_m += result.crept_m
         if result.bumped:
             self.collisions += 1
@@ -197,7 +201,9 @@ class _Run:
 
     def route_check(self, distance_m: float, creep_m: float) -> CheckResult:
         """:func:`check_drive` for a route's follower (which books the distance and any bump itself)."""
-        return check_drive(self.robot, self.model, self.params, self.camera_height_m, distance_m, creep_m)
+        result = check_drive(self.robot, self.model, self.params, self.camera_height_m, distance_m, creep_m)
+        self.looks.extend(result.views)
+        return result
 
     def ahead_of(self, pose: Pose2D) -> float:
         """How far ``pose`` lies ahead of the robot along its heading (odometry), metres."""
@@ -205,6 +211,11 @@ class _Run:
         return (pose.x_m - now.x_m) * math.cos(now.yaw_rad) + (pose.y_m - now.y_m) * math.sin(now.yaw_rad)
 
     def result(self, reason: ExploreEnd, policy: ExplorePolicy) -> ExploreResult:
+        """The run; checks after the last stop (that led nowhere) go with it."""
+        if self.looks and self.stops:
+            last = self.stops[-1]
+            self.stops[-1] = dataclasses.replace(last, looks=last.looks + tuple(self.looks))
+            self.looks.clear()
         return ExploreResult(self.graph, tuple(self.stops), self.travelled_m, self.collisions, reason, policy)
 
 

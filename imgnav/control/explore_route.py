@@ -86,7 +86,8 @@ def follow_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Pa
         while distance > 1e-3:
             leg = min(step, distance)
             distance -= leg
-            seen = None if check is None else check(leg, min(params.explore.check_creep_m, leg / 2.0))
+            short = leg < 2.0 * params.explore.min_move_m  # too short a move to creep and look
+            seen = None if check is None or short else check(leg, min(params.explore.check_creep_m, leg / 2.0))
             if seen is not None:
                 driven += seen.crept_m
                 leg -= seen.crept_m

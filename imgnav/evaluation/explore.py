@@ -239,7 +239,7 @@ def score_exploration(result: ExploreResult, world: World, camera_height_m: floa
     seen = np.zeros(len(floor.grid.centres_xy), dtype=bool)
     per_stop, metres = [], math.inf
     for stop in result.stops:
-        for frame in stop.observation.floor_views:
+        for frame in (*stop.looks, *stop.observation.floor_views):  # a drive check's views too: the robot saw it
             seen |= seen_cells(floor.grid, frame, camera_height_m)
         per_stop.append(float(seen.mean()) if seen.size else 0.0)
         if per_stop[-1] >= target and math.isinf(metres):

@@ -12,8 +12,11 @@ the earlier one warped under three hypotheses: the ground plane; a vertical plan
 through the column's floor boundary (what an obstacle at the boundary would be); and the plane at
 infinity (no parallax: what far or periodic texture matches anyway). A pixel is *on the ground*
 when the ground plane fits well and beats both others by a margin, *off* when the ground plane
-fits badly. The odometry's heading error (a turn slips a degree or two, several pixels) is taken
-out first: the heading offset whose ground warp best aligns the floor already known is used.
+fits badly and one of those, or a vertical plane at one of a few distances (``off_sweep_m``: a
+near obstacle's face), fits better by the margin. The odometry's heading error (a turn slips a
+degree or two, several pixels) is taken out first: the heading offset whose ground warp best
+aligns the floor already known is used. Texture running along a pixel's epipolar line (lines
+parallel to the motion) matches every hypothesis alike and does not count as textured.
 
 :func:`new_floor_region` then asks whether the region just beyond the floor boundary is floor:
 enough cells of on-pixels spread over it, few off ones. It only ever *adds* floor, as one region
@@ -103,8 +106,8 @@ def boundary_ranges(mask: Mask, ranges: FloatArray) -> tuple[NDArray[np.intp], F
 
 @dataclass(frozen=True, slots=True, eq=False)
 class GroundEvidence:
-    """Per pixel of the current view: on the ground, off it, textured enough to say, its floor point's
-    ground range (:func:`pixel_ranges`); and the heading fix."""
+    """Per pixel of the current view: on the ground, off it, textured enough to say (across its epipolar
+    line), its floor point's ground range (:func:`pixel_ranges`); and the heading fix."""
 
     on: Mask
     off: Mask
@@ -173,9 +176,14 @@ def ground_evidence(image_now: NDArray[np.uint8], image_before: NDArray[np.uint8
     ncc_ground = _tolerant_ncc(now, warp_ground, k, t)
     ncc_wall = np.where(warp_wall >= 0.0, _tolerant_ncc(now, warp_wall, k, t), -1.0)
     rival = np.maximum(_tolerant_ncc(now, warp_far, k, t), ncc_wall)
-    textured = valid & (std >= params.min_std)
     informative = _across_epipolar(now, calib, head_now, moved, camera_height_m, k) >= params.min_epipolar_share
-    on = textured & informative & (ncc_ground >= params.on_ncc) & (ncc_ground >= rival + params.on_margin)
+    textured = valid & (std >= params.min_std) & informative
+    on = textured & (ncc_ground >= params.on_ncc) & (ncc_ground >= rival + params.on_margin)
+    for distance in params.off_sweep_m:  # vertical planes facing the camera: a near obstacle fits one of them
+        sweep = rays * (distance / horizontal)[:, None]
+        sweep[:, 2] += camera_height_m
+        warp_sweep = _warp(before, sweep, moved, calib, head_before, camera_height_m, shape)
+        rival = np.maximum(rival, np.where(warp_sweep >= 0.0, _tolerant_ncc(now, warp_sweep, k, t), -1.0))
     off = valid & (std >= params.off_min_std) & (ncc_ground < params.off_ncc) & (rival >= ncc_ground + params.on_margin)
     off &= cv2.blur(off.astype(np.float32), (5, 5)) >= 0.3  # clustered: a lone misfit is noise
     return GroundEvidence(on=on, off=off, textured=textured, ranges=ranges, heading_correction_rad=correction)
@@ -221,6 +229,8 @@ def obstacle_point(floor_mask: Mask, evidence: GroundEvidence, calib: CameraCali
     ``obstacle_min_cells`` cells holding ``obstacle_cell_min_pixels`` such pixels. Its ray meets the
     floor beyond the obstacle: each pixel's point is taken ``obstacle_height_m`` high, at (h - z) / h of
     its floor range (higher points lie nearer still, and only low ones matter to the band anyway).
+    A band with fewer than ``obstacle_min_textured_px`` textured pixels cannot be judged (a plain wall
+    close up fills the view, its foot below the image): it is blocked at the robot, (0, 0).
 
     Returns:
         (x, y) robot frame, metres, of the nearest such point along the bearing; None when there is none.
@@ -238,6 +248,8 @@ def obstacle_point(floor_mask: Mask, evidence: GroundEvidence, calib: CameraCali
     on_cols = cv2.filter2D(evidence.on.astype(np.float32), -1, kernel, borderType=cv2.BORDER_CONSTANT)
     off_cols = cv2.filter2D(evidence.off.astype(np.float32), -1, kernel, borderType=cv2.BORDER_CONSTANT)
     hidden = np.cumsum(on_cols, axis=0) <= params.obstacle_beyond_on_ratio * np.cumsum(off_cols, axis=0)
+    if int((evidence.textured & band).sum()) < params.obstacle_min_textured_px:
+        return 0.0, 0.0  # too bare to judge (a plain wall filling the view): blocked at the robot
     off = evidence.off & floor_mask & band & hidden
     cell = params.cell_px
     counts = _cell_counts(off, cell)

@@ -218,6 +218,13 @@ def test_an_obstacle_the_colours_call_floor_is_found(lab_tiles: FloorModel, x: f
     assert abs(point[1]) <= 0.3
 
 
+def test_a_plain_wall_filling_the_view_blocks(lab_tiles: FloorModel) -> None:
+    # 1 cm from the lab's west wall after the creep: its foot lies below the image, its paint is bare
+    mask, point, _ = _creep(lab_tiles, "lab", 0.31, 0.48, -171.0)
+    assert mask.mean() > 0.5  # the colours call the wall floor
+    assert point == (0.0, 0.0)
+
+
 @pytest.mark.parametrize(("x", "y", "yaw"), [(5.5, 2.0, 0.0), (6.0, 1.5, 90.0), (2.0, 1.2, 0.0)])
 def test_open_floor_has_no_obstacle(lab_tiles: FloorModel, x: float, y: float, yaw: float) -> None:
     _, point, truth = _creep(lab_tiles, "lab", x, y, yaw)
