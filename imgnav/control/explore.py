@@ -91,6 +91,7 @@ class ExploreResult:
 
 OnStop = Callable[[ExploreStop, int], None]  # each stop as it is made, with the frontiers still open
 MAX_BLOCKED = 3  # a frontier the robot was blocked towards from this many nodes is given up
+MAX_LEG_FAILURES = 2  # a driven leg a route failed on this many times is no longer planned over
 
 
 class _Run:
@@ -106,6 +107,7 @@ class _Run:
         self.stops: list[ExploreStop] = []
         self.driven: set[tuple[int, int]] = set()  # node pairs the robot drove between in a straight line
         self.same_place: set[tuple[int, int]] = set()  # ...and pairs made at one place (a revisit: no drive)
+        self.leg_failures: dict[tuple[int, int], int] = {}  # driven pairs a route failed on, how often
         self.odometry_m = 0.0
         self.collisions = 0
         self.contacts: list[Point] = []  # odometry-frame points where the bump sensor fired
@@ -261,10 +263,10 @@ def _backtrack(run: _Run, here: ExploreStop, follower: RouteFollower) -> Explore
     driven = MapGraph(run.graph.nodes, {k: e for k, e in run.graph.edges.items() if k in run.driven})
     try:
         route = Planner(driven, run.params.explore.route_weights).route(here.node, targets)
-    except NoRouteError:
-        for f in run.book.frontiers:  # unreachable over driven legs: give them up
-            f.open = f.open and f.node not in targets
-        return _backtrack(run, here, follower) if run.book.open_nodes() else None
+    except NoRouteError:  # no node an open frontier leads from is reachable over driven legs: give them up
+        for f in run.book.frontiers:  # (none leads from here: the frontier step tried them all)
+            f.open = False
+        return None
     check = run.route_check if run.params.explore.check_drive else None
     outcome = follower(run.robot, run.graph, route.nodes, run.params, same_place=run.same_place, check=check)
     run.odometry_m += outcome.driven_m
@@ -275,9 +277,12 @@ def _backtrack(run: _Run, here: ExploreStop, follower: RouteFollower) -> Explore
         run.felt(Pose2D(pose.x_m + ahead * math.cos(pose.yaw_rad), pose.y_m + ahead * math.sin(pose.yaw_rad),
                         pose.yaw_rad), 1.0)  # fmt: skip
     if not outcome.reached:
-        if outcome.failed_leg is not None:  # that leg is not drivable after all: plan around it from now on
+        if outcome.failed_leg is not None:  # failed twice, that leg is not drivable after all: plan around it
             a, b = outcome.failed_leg
-            run.driven.discard((min(a, b), max(a, b)))
+            key = (min(a, b), max(a, b))
+            run.leg_failures[key] = run.leg_failures.get(key, 0) + 1
+            if run.leg_failures[key] >= MAX_LEG_FAILURES:  # (once may be the odometry's drift)
+                run.driven.discard(key)
         return run.stop(_nearest(run, route.nodes), same_place=True)
     pending = [f for f in run.book.frontiers if f.open and f.node == route.target]
     if pending:

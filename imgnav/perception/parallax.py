@@ -107,11 +107,12 @@ def boundary_ranges(mask: Mask, ranges: FloatArray) -> tuple[NDArray[np.intp], F
 @dataclass(frozen=True, slots=True, eq=False)
 class GroundEvidence:
     """Per pixel of the current view: on the ground, off it, textured enough to say (across its epipolar
-    line), its floor point's ground range (:func:`pixel_ranges`); and the heading fix."""
+    line), textured at all, its floor point's ground range (:func:`pixel_ranges`); and the heading fix."""
 
     on: Mask
     off: Mask
     textured: Mask
+    busy: Mask  # any texture at all, whichever way it runs
     ranges: FloatArray
     heading_correction_rad: float
 
@@ -177,7 +178,8 @@ def ground_evidence(image_now: NDArray[np.uint8], image_before: NDArray[np.uint8
     ncc_wall = np.where(warp_wall >= 0.0, _tolerant_ncc(now, warp_wall, k, t), -1.0)
     rival = np.maximum(_tolerant_ncc(now, warp_far, k, t), ncc_wall)
     informative = _across_epipolar(now, calib, head_now, moved, camera_height_m, k) >= params.min_epipolar_share
-    textured = valid & (std >= params.min_std) & informative
+    busy = valid & (std >= params.min_std)
+    textured = busy & informative
     on = textured & (ncc_ground >= params.on_ncc) & (ncc_ground >= rival + params.on_margin)
     for distance in params.off_sweep_m:  # vertical planes facing the camera: a near obstacle fits one of them
         sweep = rays * (distance / horizontal)[:, None]
@@ -186,7 +188,8 @@ def ground_evidence(image_now: NDArray[np.uint8], image_before: NDArray[np.uint8
         rival = np.maximum(rival, np.where(warp_sweep >= 0.0, _tolerant_ncc(now, warp_sweep, k, t), -1.0))
     off = valid & (std >= params.off_min_std) & (ncc_ground < params.off_ncc) & (rival >= ncc_ground + params.on_margin)
     off &= cv2.blur(off.astype(np.float32), (5, 5)) >= 0.3  # clustered: a lone misfit is noise
-    return GroundEvidence(on=on, off=off, textured=textured, ranges=ranges, heading_correction_rad=correction)
+    return GroundEvidence(on=on, off=off, textured=textured, busy=busy, ranges=ranges,
+                          heading_correction_rad=correction)
 
 
 def new_floor_region(floor_mask: Mask, evidence: GroundEvidence, params: ParallaxParams) -> Mask | None:
@@ -229,7 +232,7 @@ def obstacle_point(floor_mask: Mask, evidence: GroundEvidence, calib: CameraCali
     ``obstacle_min_cells`` cells holding ``obstacle_cell_min_pixels`` such pixels. Its ray meets the
     floor beyond the obstacle: each pixel's point is taken ``obstacle_height_m`` high, at (h - z) / h of
     its floor range (higher points lie nearer still, and only low ones matter to the band anyway).
-    A band with fewer than ``obstacle_min_textured_px`` textured pixels cannot be judged (a plain wall
+    A band with fewer than ``obstacle_min_textured_px`` pixels of any texture cannot be judged (a plain wall
     close up fills the view, its foot below the image): it is blocked at the robot, (0, 0).
 
     Returns:
@@ -248,7 +251,7 @@ def obstacle_point(floor_mask: Mask, evidence: GroundEvidence, calib: CameraCali
     on_cols = cv2.filter2D(evidence.on.astype(np.float32), -1, kernel, borderType=cv2.BORDER_CONSTANT)
     off_cols = cv2.filter2D(evidence.off.astype(np.float32), -1, kernel, borderType=cv2.BORDER_CONSTANT)
     hidden = np.cumsum(on_cols, axis=0) <= params.obstacle_beyond_on_ratio * np.cumsum(off_cols, axis=0)
-    if int((evidence.textured & band).sum()) < params.obstacle_min_textured_px:
+    if int((evidence.busy & band).sum()) < params.obstacle_min_textured_px:
         return 0.0, 0.0  # too bare to judge (a plain wall filling the view): blocked at the robot
     off = evidence.off & floor_mask & band & hidden
     cell = params.cell_px

@@ -1,0 +1,86 @@
+"""The drive check on the simulator: creep, look again, and stop short of what the colours call floor."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from test_explore_route import _short_run
+
+from imgnav.adapters.world_files import load_world
+from imgnav.control.drive_check import CheckResult, check_drive
+from imgnav.control.explore_route import follow_route
+from imgnav.control.robot import SimRobot
+from imgnav.params import Params
+from imgnav.perception.floor import FloorModel, segment_floor
+from imgnav.session import Pose2D
+
+TILT = math.radians(30.0)
+
+
+@pytest.fixture(scope="module")
+def tiles() -> FloorModel:
+    """The lab's floor model as an explorer carries it (four views of open floor)."""
+    robot = SimRobot(load_world("lab"), start=Pose2D(5.0, 2.0, 0.0), seed=0)
+    model = None
+    for _ in range(4):
+        model = segment_floor(robot.capture(0.0, TILT).image, model).model
+        robot.move(0.25)
+    assert model is not None
+    return model
+
+
+def _true_gap_m(robot: SimRobot) -> float:
+    """How far the body could drive straight on before touching something (the truth: the simulator's faces)."""
+    probe = SimRobot(robot.world, start=robot.true_pose, seed=0)
+    driven = 0.0
+    while driven < 1.0 and not probe.move(0.01).bumped:
+        driven += 0.01
+    return driven
+
+
+# where explorers bumped before the check: the south wall (skirting the grout's grey), the concrete
+# pillar, the bench's front; the colours call each floor
+BUMPS = [(4.21, 0.43, 215.0), (3.20, 2.55, 6.0), (6.37, 3.62, -75.0)]
+
+
+@pytest.mark.parametrize(("x", "y", "yaw"), BUMPS)
+def test_the_check_stops_a_drive_short_of_an_obstacle_the_colours_miss(tiles: FloorModel, x: float, y: float,
+                                                                       yaw: float) -> None:  # fmt: skip
+    params = Params()
+    robot = SimRobot(load_world("lab"), start=Pose2D(x, y, math.radians(yaw)), seed=0)
+    result = check_drive(robot, tiles, params, robot.camera_height_m, 0.5, 0.1)
+    assert not result.bumped and len(result.views) == 2
+    gap = _true_gap_m(robot)  # from where the creep ended
+    assert gap < 0.4  # the premise: the rest of a 0.5 m drive would bump
+    assert result.free_m <= gap
+
+
+def test_open_floor_leaves_the_drive_as_it_was(tiles: FloorModel) -> None:
+    params = Params()
+    robot = SimRobot(load_world("lab"), start=Pose2D(5.5, 2.0, 0.0), seed=0)
+    result = check_drive(robot, tiles, params, robot.camera_height_m, 0.5, 0.1)
+    assert result.free_m == pytest.approx(0.4, abs=0.02)
+    assert result.crept_m == 0.1 and not result.bumped
+
+
+def test_a_bump_while_creeping_is_reported() -> None:
+    params = Params()
+    robot = SimRobot(load_world("lab"), start=Pose2D(3.575, 2.4, 0.0), seed=0)  # 0.05 m from the pillar's face
+    result = check_drive(robot, None, params, robot.camera_height_m, 0.5, 0.1)
+    assert result.bumped and result.free_m == 0.0 and len(result.views) == 1
+
+
+def test_a_route_leg_found_blocked_ends_the_route_there() -> None:
+    # a stand-in check (the follower's handling is under test): the first leg's move finds an obstacle
+    _, robot, params, result = _short_run(3)
+    calls: list[tuple[float, float]] = []
+
+    def blocked(distance_m: float, creep_m: float) -> CheckResult:
+        calls.append((distance_m, creep_m))
+        robot.move(creep_m)
+        return CheckResult(0.05, creep_m, False)
+
+    outcome = follow_route(robot, result.graph, [2, 1, 0], params, check=blocked)
+    assert not outcome.reached and not outcome.bumped and outcome.failed_leg == (2, 1)
+    assert len(calls) == 1 and outcome.driven_m == pytest.approx(calls[0][1])
