@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import pytest
-from test_explore_route import _short_run
 
 from imgnav.adapters.world_files import load_world
 from imgnav.control.drive_check import CheckResult, check_drive
+from imgnav.control.explore import ExplorePolicy, explore
 from imgnav.control.explore_route import follow_route
 from imgnav.control.robot import SimRobot
 from imgnav.params import Params
@@ -73,7 +74,9 @@ def test_a_bump_while_creeping_is_reported() -> None:
 
 def test_a_route_leg_found_blocked_ends_the_route_there() -> None:
     # a stand-in check (the follower's handling is under test): the first leg's move finds an obstacle
-    _, robot, params, result = _short_run(3)
+    params = dataclasses.replace(Params(), explore=dataclasses.replace(Params().explore, max_stops=3))
+    robot = SimRobot(load_world("lab"), seed=0)
+    result = explore(robot, params, ExplorePolicy.FRONTIER, camera_height_m=robot.camera_height_m)
     calls: list[tuple[float, float]] = []
 
     def blocked(distance_m: float, creep_m: float) -> CheckResult:
