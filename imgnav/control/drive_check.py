@@ -65,7 +65,7 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
     evidence = ground_evidence(now.image, before.image, calib, head, head, crept.relative_to(start), camera_height_m,
                                mask, params.parallax)  # fmt: skip
     half = e.robot_radius_m + e.clearance_m
-    point = obstacle_point(mask, evidence, calib, head, camera_height_m, 0.0, half, rest + half, params.parallax)
+    point = obstacle_point(evidence, calib, head, camera_height_m, 0.0, half, rest + half, params.parallax)
     return CheckResult(rest if point is None else min(rest, point[0] - half), creep_m, False, (before, now))
 
 

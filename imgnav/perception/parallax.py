@@ -219,13 +219,13 @@ def new_floor_region(floor_mask: Mask, evidence: GroundEvidence, params: Paralla
     return region if n_off <= params.max_off_ratio * n_on else None
 
 
-def obstacle_point(floor_mask: Mask, evidence: GroundEvidence, calib: CameraCalibration, head: HeadAngles,
-                   camera_height_m: float, bearing_rad: float, half_width_m: float, reach_m: float,
+def obstacle_point(evidence: GroundEvidence, calib: CameraCalibration, head: HeadAngles, camera_height_m: float,
+                   bearing_rad: float, half_width_m: float, reach_m: float,
                    params: ParallaxParams) -> tuple[float, float] | None:  # fmt: skip
-    """The nearest obstacle the parallax shows on the colour model's floor in a drive's band, or None.
+    """The nearest obstacle the parallax shows in a drive's band, whatever the colours say, or None.
 
     The band: robot-frame floor points ahead along ``bearing_rad``, at most ``half_width_m`` to either
-    side and ``reach_m`` along. An off-the-ground pixel that the floor mask calls floor counts when its
+    side and ``reach_m`` along. An off-the-ground pixel counts when its
     column (``obstacle_column_px`` wide) shows little ground beyond it (at most
     ``obstacle_beyond_on_ratio`` on-pixels per off-pixel above it: an obstacle hides what lies behind
     it; a misfit on a floor line has floor beyond it) and lies in one of at least
@@ -238,7 +238,7 @@ def obstacle_point(floor_mask: Mask, evidence: GroundEvidence, calib: CameraCali
     Returns:
         (x, y) robot frame, metres, of the nearest such point along the bearing; None when there is none.
     """
-    shape = floor_mask.shape
+    shape = evidence.on.shape
     rays = view_rays(calib, head)
     below = rays[:, 2] < -1e-6
     shrink = max(camera_height_m - params.obstacle_height_m, 0.0) / camera_height_m
@@ -253,7 +253,7 @@ def obstacle_point(floor_mask: Mask, evidence: GroundEvidence, calib: CameraCali
     hidden = np.cumsum(on_cols, axis=0) <= params.obstacle_beyond_on_ratio * np.cumsum(off_cols, axis=0)
     if int((evidence.busy & band).sum()) < params.obstacle_min_textured_px:
         return 0.0, 0.0  # too bare to judge (a plain wall filling the view): blocked at the robot
-    off = evidence.off & floor_mask & band & hidden
+    off = evidence.off & band & hidden
     cell = params.cell_px
     counts = _cell_counts(off, cell)
     full = counts >= params.obstacle_cell_min_pixels

@@ -190,7 +190,7 @@ def _creep(model: FloorModel, world_name: str, x: float, y: float, yaw_deg: floa
     p = ParallaxParams()
     evidence = ground_evidence(now.image, before.image, robot.calibration, head, head,
                                odom_now.relative_to(odom_before), robot.camera_height_m, mask, p)  # fmt: skip
-    point = obstacle_point(mask, evidence, robot.calibration, head, robot.camera_height_m, 0.0, 0.3, 0.8, p)
+    point = obstacle_point(evidence, robot.calibration, head, robot.camera_height_m, 0.0, 0.3, 0.8, p)
     assert now.truth is not None and now.truth.floor_mask is not None and now.truth.ranges is not None
     return mask, point, now.truth
 
