@@ -91,7 +91,8 @@ class ExploreResult:
 
 OnStop = Callable[[ExploreStop, int], None]  # each stop as it is made, with the frontiers still open
 MAX_BLOCKED = 3  # a frontier the robot was blocked towards from this many nodes is given up
-MAX_LEG_FAILURES = 2  # a driven leg a route failed on this many times is no longer planned over
+MAX_LEG_FAILURES = 2  # a driven leg a route failed on this many times is planned over only when nothing else
+# leads where the robot must go (a corridor's chain of legs has no way round), and never after twice as many
 
 
 class _Run:
@@ -260,10 +261,15 @@ def _backtrack(run: _Run, here: ExploreStop, follower: RouteFollower) -> Explore
     targets = [n for n in run.book.open_nodes() if n != here.node]
     if not targets:
         return None
-    driven = MapGraph(run.graph.nodes, {k: e for k, e in run.graph.edges.items() if k in run.driven})
-    try:
-        route = Planner(driven, run.params.explore.route_weights).route(here.node, targets)
-    except NoRouteError:  # no node an open frontier leads from is reachable over driven legs: give them up
+    route = None
+    for tries in (MAX_LEG_FAILURES, 2 * MAX_LEG_FAILURES):  # legs failed on twice only when nothing else leads there
+        legs = {k: e for k, e in run.graph.edges.items() if k in run.driven and run.leg_failures.get(k, 0) < tries}
+        try:
+            route = Planner(MapGraph(run.graph.nodes, legs), run.params.explore.route_weights).route(here.node, targets)
+            break
+        except NoRouteError:
+            continue
+    if route is None:  # no node an open frontier leads from is reachable over driven legs: give them up
         for f in run.book.frontiers:  # (none leads from here: the frontier step tried them all)
             f.open = False
         return None
@@ -277,12 +283,10 @@ def _backtrack(run: _Run, here: ExploreStop, follower: RouteFollower) -> Explore
         run.felt(Pose2D(pose.x_m + ahead * math.cos(pose.yaw_rad), pose.y_m + ahead * math.sin(pose.yaw_rad),
                         pose.yaw_rad), 1.0)  # fmt: skip
     if not outcome.reached:
-        if outcome.failed_leg is not None:  # failed twice, that leg is not drivable after all: plan around it
+        if outcome.failed_leg is not None:  # failed twice, that leg is planned around (once may be the drift)
             a, b = outcome.failed_leg
             key = (min(a, b), max(a, b))
             run.leg_failures[key] = run.leg_failures.get(key, 0) + 1
-            if run.leg_failures[key] >= MAX_LEG_FAILURES:  # (once may be the odometry's drift)
-                run.driven.discard(key)
         return run.stop(_nearest(run, route.nodes), same_place=True)
     pending = [f for f in run.book.frontiers if f.open and f.node == route.target]
     if pending:
