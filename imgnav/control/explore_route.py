@@ -60,7 +60,8 @@ def follow_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Pa
     most ``capture.stop_spacing_m``; on a bump it backs off ``explore.back_off_m`` and gives up.
     With ``check``, each move first creeps and looks (:func:`imgnav.control.drive_check.check_drive`):
     an obstacle standing more than ``explore.clearance_m`` into the move ends the route there (the
-    odometry's drift has brought the leg too near something).
+    odometry's drift has brought the leg too near something), unless a side-step finds a way
+    (:func:`_detour`, at most ``MAX_DETOURS`` a leg), after which the robot aims at the leg's end.
 
     Args:
         robot: the robot.
@@ -83,24 +84,71 @@ def follow_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Pa
             measured = heading_drift_rad(robot, graph, start, extract, params.features)
             drift = drift if measured is None else measured
         robot.turn(wrap(math.atan2(b.y_m - a.y_m, b.x_m - a.x_m) - robot.odometry().yaw_rad - drift))
-        while distance > 1e-3:
-            leg = min(step, distance)
-            distance -= leg
-            short = leg < 2.0 * params.explore.min_move_m  # too short a move to creep and look
-            seen = None if check is None or short else check(leg, min(params.explore.check_creep_m, leg / 2.0))
+        leg_start = robot.odometry()
+        end = (leg_start.x_m + distance * math.cos(leg_start.yaw_rad),
+               leg_start.y_m + distance * math.sin(leg_start.yaw_rad))
+        detours, remaining = 0, distance
+        while remaining > 1e-3:
+            if detours:  # side-stepped off the leg's line: aim at its end again
+                now = robot.odometry()
+                robot.turn(wrap(math.atan2(end[1] - now.y_m, end[0] - now.x_m) - now.yaw_rad))
+                if (remaining := _distance_to(robot, end)) <= _ARRIVED_M:
+                    break
+            move = min(step, remaining)
+            remaining -= move
+            short = move < 2.0 * params.explore.min_move_m  # too short a move to creep and look
+            seen = None if check is None or short else check(move, min(params.explore.check_creep_m, move / 2.0))
+            bumped = False
             if seen is not None:
                 driven += seen.crept_m
-                leg -= seen.crept_m
-                if not seen.bumped and seen.free_m + params.explore.clearance_m < leg:
-                    return RouteOutcome(False, False, driven, (start, node))
-            bumped = seen.bumped if seen is not None else False
+                move -= seen.crept_m
+                bumped = seen.bumped
+                if not bumped and seen.free_m + params.explore.clearance_m < move:  # the drift led it near something
+                    side = _detour(robot, check, params) if detours < MAX_DETOURS and check is not None else None
+                    if side is None:
+                        return RouteOutcome(False, False, driven, (start, node))
+                    driven, detours = driven + side, detours + 1
+                    continue
             if not bumped:
-                bumped = robot.move(leg).bumped
-                driven += leg
+                bumped = robot.move(move).bumped
+                driven += move
             if bumped:
                 robot.move(-params.explore.back_off_m)
                 return RouteOutcome(False, True, driven + params.explore.back_off_m, (start, node))
     return RouteOutcome(True, False, driven)
+
+
+_ARRIVED_M = 0.05  # a leg's end this near is reached
+MAX_DETOURS = 2  # a leg found blocked is side-stepped at most this often
+_DETOUR_TURNS_RAD = tuple(math.radians(a) for a in (25.0, -25.0, 50.0, -50.0))
+_DETOUR_M = 0.2  # ...this far, the first way the check finds free
+
+
+def _distance_to(robot: Robot, point: tuple[float, float]) -> float:
+    pose = robot.odometry()
+    return math.hypot(point[0] - pose.x_m, point[1] - pose.y_m)
+
+
+def _detour(robot: Robot, check: DriveCheck, params: Params) -> float | None:
+    """Side-step a blocked leg: turn 25 deg either way, then 50, and drive ``_DETOUR_M`` the first way
+    the check finds free (each look creeps and, found blocked, backs out again). Metres driven, or
+    None when every way is blocked (the robot is back where it was)."""
+    creep, turned, driven = params.explore.check_creep_m, 0.0, 0.0
+    for turn in _DETOUR_TURNS_RAD:
+        robot.turn(turn - turned)
+        turned = turn
+        seen = check(_DETOUR_M + creep, creep)
+        driven += seen.crept_m
+        if seen.bumped:
+            robot.move(-params.explore.back_off_m)
+            return None
+        if seen.free_m >= _DETOUR_M:
+            robot.move(_DETOUR_M)
+            return driven + _DETOUR_M
+        robot.move(-seen.crept_m)
+        driven += seen.crept_m
+    robot.turn(-turned)
+    return None
 
 
 class _Metered:

@@ -72,11 +72,16 @@ def test_a_bump_while_creeping_is_reported() -> None:
     assert result.bumped and result.free_m == 0.0 and len(result.views) == 1
 
 
-def test_a_route_leg_found_blocked_ends_the_route_there() -> None:
-    # a stand-in check (the follower's handling is under test): the first leg's move finds an obstacle
-    params = dataclasses.replace(Params(), explore=dataclasses.replace(Params().explore, max_stops=3))
+def _mapped(stops: int = 3):
+    params = dataclasses.replace(Params(), explore=dataclasses.replace(Params().explore, max_stops=stops))
     robot = SimRobot(load_world("lab"), seed=0)
     result = explore(robot, params, ExplorePolicy.FRONTIER, camera_height_m=robot.camera_height_m)
+    return robot, params, result
+
+
+def test_a_route_leg_found_blocked_every_way_ends_the_route_there() -> None:
+    # a stand-in check (the follower's handling is under test): every look finds an obstacle
+    robot, params, result = _mapped()
     calls: list[tuple[float, float]] = []
 
     def blocked(distance_m: float, creep_m: float) -> CheckResult:
@@ -86,4 +91,24 @@ def test_a_route_leg_found_blocked_ends_the_route_there() -> None:
 
     outcome = follow_route(robot, result.graph, [2, 1, 0], params, check=blocked)
     assert not outcome.reached and not outcome.bumped and outcome.failed_leg == (2, 1)
-    assert len(calls) == 1 and outcome.driven_m == pytest.approx(calls[0][1])
+    assert len(calls) == 1 + 4  # the leg's look, then the side-step's four (25 and 50 deg either way)
+
+
+def test_a_blocked_leg_is_side_stepped_and_the_route_goes_on() -> None:
+    robot, params, result = _mapped()
+    calls: list[float] = []
+
+    def first_blocked(distance_m: float, creep_m: float) -> CheckResult:
+        calls.append(distance_m)
+        robot.move(creep_m)
+        free = 0.05 if len(calls) == 1 else distance_m  # the leg's first look is blocked, the rest free
+        return CheckResult(free, creep_m, False)
+
+    start = robot.true_pose
+    outcome = follow_route(robot, result.graph, [2, 1, 0], params, check=first_blocked)
+    assert outcome.reached and not outcome.bumped
+    first = result.stops[0].observation.panorama[0].truth
+    assert first is not None and first.pose is not None
+    end = robot.true_pose
+    assert math.hypot(end.x_m - first.pose.x_m, end.y_m - first.pose.y_m) < 0.25  # at node 0 all the same
+    assert (start.x_m, start.y_m) != (end.x_m, end.y_m)
