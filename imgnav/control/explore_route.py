@@ -96,7 +96,7 @@ def follow_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Pa
                     break
             move = min(step, remaining)
             remaining -= move
-            short = move < 2.0 * params.explore.min_move_m  # too short a move to creep and look
+            short = move < params.explore.min_move_m  # too short a move to creep and look
             seen = None if check is None or short else check(move, min(params.explore.check_creep_m, move / 2.0))
             bumped = False
             if seen is not None:
@@ -104,10 +104,15 @@ def follow_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Pa
                 move -= seen.crept_m
                 bumped = seen.bumped
                 if not bumped and seen.free_m + params.explore.clearance_m < move:  # the drift led it near something
-                    side = _detour(robot, check, params) if detours < MAX_DETOURS and check is not None else None
-                    if side is None:
+                    side, free = 0.0, False
+                    if check is not None and detours < MAX_DETOURS:
+                        side, free, bumped = _detour(robot, check, params)
+                    driven += side
+                    if bumped:
+                        return RouteOutcome(False, True, driven, (start, node))
+                    if not free:
                         return RouteOutcome(False, False, driven, (start, node))
-                    driven, detours = driven + side, detours + 1
+                    detours += 1
                     continue
             if not bumped:
                 bumped = robot.move(move).bumped
@@ -129,11 +134,15 @@ def _distance_to(robot: Robot, point: tuple[float, float]) -> float:
     return math.hypot(point[0] - pose.x_m, point[1] - pose.y_m)
 
 
-def _detour(robot: Robot, check: DriveCheck, params: Params) -> float | None:
+def _detour(robot: Robot, check: DriveCheck, params: Params) -> tuple[float, bool, bool]:
     """Side-step a blocked leg: turn 25 deg either way, then 50, and drive ``_DETOUR_M`` the first way
-    the check finds free (each look creeps and, found blocked, backs out again). Metres driven, or
-    None when every way is blocked (the robot is back where it was)."""
-    creep, turned, driven = params.explore.check_creep_m, 0.0, 0.0
+    the check finds free (each look creeps half the usual and, found blocked, backs out again).
+
+    Returns:
+        Metres driven; whether a way was found (else the robot is back where it was, facing as it
+        did); whether it bumped (it has backed off).
+    """
+    creep, turned, driven = params.explore.check_creep_m / 2.0, 0.0, 0.0
     for turn in _DETOUR_TURNS_RAD:
         robot.turn(turn - turned)
         turned = turn
@@ -141,14 +150,14 @@ def _detour(robot: Robot, check: DriveCheck, params: Params) -> float | None:
         driven += seen.crept_m
         if seen.bumped:
             robot.move(-params.explore.back_off_m)
-            return None
+            return driven + params.explore.back_off_m, False, True
         if seen.free_m >= _DETOUR_M:
             robot.move(_DETOUR_M)
-            return driven + _DETOUR_M
+            return driven + _DETOUR_M, True, False
         robot.move(-seen.crept_m)
         driven += seen.crept_m
     robot.turn(-turned)
-    return None
+    return driven, False, False
 
 
 class _Metered:

@@ -92,14 +92,22 @@ def observe(robot: Robot, model: FloorModel | None, params: Params, camera_heigh
     return Observation(odom, polar, frontiers, floor_views, panorama, learned), model
 
 
+_SURE = 0.5  # a view segmented with less confidence (its seed's agreement with the model) is segmented again
+
+
 def _segment(frames: Sequence[Frame], model: FloorModel | None,
              params: Params) -> tuple[list[NDArray[np.bool_]], FloorModel | None]:  # fmt: skip
-    """Segment the views in turn, carrying the model."""
-    masks = []
+    """Segment the views in turn, carrying the model; a view it found little floor in, again with the model all
+    the stop's views adapted (the first view of a stop after a change of floor meets the model of the last)."""
+    masks, sure = [], []
     for frame in frames:
         result = segment_floor(frame.image, model, params.floor)
         model = result.model
         masks.append(result.mask)
+        sure.append(result.confidence >= _SURE)
+    for i, frame in enumerate(frames):
+        if not sure[i] and model is not None and model.frames > 0:
+            masks[i] = segment_floor(frame.image, model, params.floor).mask
     return masks, model
 
 
