@@ -114,6 +114,7 @@ def explore_sim(request: ExploreRequest) -> ExploreReport:
         record = recorder.close() if recorder is not None else None
     score = score_exploration(result, world, sim.camera_height_m, COVERAGE_TARGET,
                               robot_radius_m=params.explore.robot_radius_m)  # fmt: skip
+    score = dataclasses.replace(score, collisions=sim.collisions)  # every motion the bump sensor stopped
     output, note = None, ""
     if request.output is not None:
         output, note = _save(result, params, request, request.output)

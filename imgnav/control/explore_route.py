@@ -151,11 +151,13 @@ def _detour(robot: Robot, check: DriveCheck, params: Params) -> tuple[float, boo
         if seen.bumped:
             robot.move(-params.explore.back_off_m)
             return driven + params.explore.back_off_m, False, True
-        if seen.free_m >= _DETOUR_M:
-            robot.move(_DETOUR_M)
-            return driven + _DETOUR_M, True, False
-        robot.move(-seen.crept_m)
-        driven += seen.crept_m
+        moved = _DETOUR_M if seen.free_m >= _DETOUR_M else -seen.crept_m  # the way found, or back out
+        driven += abs(moved)
+        if robot.move(moved).bumped:
+            robot.move(-math.copysign(params.explore.back_off_m, moved))
+            return driven + params.explore.back_off_m, False, True
+        if moved > 0.0:
+            return driven, True, False
     robot.turn(-turned)
     return driven, False, False
 
