@@ -143,7 +143,6 @@ class FrontierParams:
     min_width_rad: float = math.radians(30.0)  # [S08] II-B: c = 30 deg, the robot's passable width
     min_range_m: float = 0.25  # [S08] II-B: D = 25 cm, the nearest floor a tilted camera sees
     split_width_rad: float = math.radians(60.0)  # [S08] II-B: wider than 60 deg splits in two
-    open_view_frontiers: bool = True  # ...and a run seen free as far as seen that neither half points into is one too
 
 
 # --- features and the topological graph ([S08] Sect. II-C/D, [M07] III-B); owned by imgnav/graph/ ---
@@ -260,6 +259,7 @@ class ExploreParams:
     back_off_m: float = 0.10  # after a bump, reverse this far
     route_weights: str = "s08"  # [S08] II-D: backtrack over the travel-time weights
     look_ahead: bool = False  # after turning to a frontier, a floor view straight ahead re-checks the free range
+    open_view_frontiers: bool = True  # frontiers also along open views inside split intervals (detect_frontiers)
     check_drive: bool = True  # a drive creeps check_creep_m, looks again, and the two views' parallax finds obstacles
     check_creep_m: float = 0.10  # ...the check's baseline (half the drive when that is shorter)
     backtrack: str = "odometry"  # how a backtracking route is driven: "odometry" (go-to-pose) or "servo" ([S08] II-D)

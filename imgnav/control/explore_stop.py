@@ -87,7 +87,7 @@ def observe(robot: Robot, model: FloorModel | None, params: Params, camera_heigh
         for calib, mask, pan in zip(calibs, masks, pans, strict=True)
     ]
     polar = merge_polar(plots, params.horizon)
-    frontiers = tuple(detect_frontiers(polar, params.frontier, 0.0))
+    frontiers = tuple(detect_frontiers(polar, params.frontier, 0.0, params.explore.open_view_frontiers))
     panorama = tuple(robot.capture(pan, 0.0) for pan in panorama_pans_rad(cap.panorama_pans))
     return Observation(odom, polar, frontiers, floor_views, panorama, learned), model
 

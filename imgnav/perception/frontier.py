@@ -102,17 +102,19 @@ def _open_views(polar: PolarRange, first: int, length: int, params: FrontierPara
     return out
 
 
-def detect_frontiers(polar: PolarRange, params: FrontierParams, heading_rad: float = 0.0) -> list[Frontier]:
+def detect_frontiers(polar: PolarRange, params: FrontierParams, heading_rad: float = 0.0,
+                     open_views: bool = False) -> list[Frontier]:  # fmt: skip
     """Free intervals of ``polar`` at least ``min_width_rad`` wide, nearest the heading first.
 
     [S08] Sect. II-B: scan the plot for continuous free intervals spanning at least c at a
     distance of at least D; a frontier heads along the interval's median angle theta' at distance
     d(theta'); an interval wider than ``split_width_rad`` is split into two equal halves, each a
     frontier; frontiers closer to the robot's heading come first. With
-    ``params.open_view_frontiers`` (not in [S08]) a split interval also yields a frontier along each
+    ``open_views`` (not in [S08]) a split interval also yields a frontier along each
     run of "free as far as seen" samples at least c wide that neither half's median falls in: a
     corridor going on straight ahead of a wide-open view, which the halves (at +-c either side, at
-    their finite ranges) would hide.
+    their finite ranges) would hide. Exploration asks for them
+    (``ExploreParams.open_view_frontiers``); the perception commands and their evaluation keep [S08]'s.
 
     Args:
         polar: the plot, ascending bearings (``angle_increment_rad`` > 0), robot frame.
@@ -143,7 +145,7 @@ def detect_frontiers(polar: PolarRange, params: FrontierParams, heading_rad: flo
         if length * step > params.split_width_rad + _WIDTH_TOLERANCE_RAD:
             half = length / 2.0
             frontiers += [_frontier(polar, edge, half), _frontier(polar, edge + half, half)]
-            if params.open_view_frontiers:
+            if open_views:
                 frontiers += _open_views(polar, first, length, params, frontiers[-2:])
         else:
             frontiers.append(_frontier(polar, edge, float(length)))

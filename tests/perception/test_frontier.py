@@ -59,15 +59,15 @@ def test_100_deg_interval_splits_into_two_of_50() -> None:
 def test_a_split_interval_keeps_the_open_view_between_its_halves() -> None:
     # a corridor going on straight ahead (free as far as seen, -20..20 deg) inside a 150 deg free view
     plot = _half_plot((-75.0, 75.0, 1.2), (-20.0, 20.0, math.inf))
-    frontiers = detect_frontiers(plot, PARAMS)
+    frontiers = detect_frontiers(plot, PARAMS, open_views=True)
     assert [round(math.degrees(f.bearing_rad), 6) for f in frontiers] == [0.0, -37.5, 37.5]
     assert math.isinf(frontiers[0].distance_m) and frontiers[0].width_rad == pytest.approx(math.radians(40.0))
-    paper = FrontierParams(open_view_frontiers=False)  # [S08] as published: the halves only, at 1.2 m
-    assert sorted(round(math.degrees(f.bearing_rad), 6) for f in detect_frontiers(plot, paper)) == [-37.5, 37.5]
+    # [S08] as published (the default): the halves only, at 1.2 m
+    assert sorted(round(math.degrees(f.bearing_rad), 6) for f in detect_frontiers(plot, PARAMS)) == [-37.5, 37.5]
     narrow = _half_plot((-75.0, 75.0, 1.2), (-10.0, 10.0, math.inf))  # 20 deg < c: no frontier of its own
-    assert len(detect_frontiers(narrow, PARAMS)) == 2
+    assert len(detect_frontiers(narrow, PARAMS, open_views=True)) == 2
     inside = _half_plot((-75.0, 75.0, 1.2), (20.0, 60.0, math.inf))  # a half's median (37.5) points into it
-    assert len(detect_frontiers(inside, PARAMS)) == 2
+    assert len(detect_frontiers(inside, PARAMS, open_views=True)) == 2
 
 
 def test_narrow_near_and_unknown_intervals_are_not_frontiers() -> None:
