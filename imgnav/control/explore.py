@@ -144,11 +144,16 @@ class _Run:
         motion = self.robot.move(distance_m)
         self.odometry_m += abs(distance_m)
         if motion.bumped:
-            self.collisions += 1
-            self.felt(motion.odom, math.copysign(1.0, distance_m))
-            self.robot.move(-math.copysign(self.params.explore.back_off_m, distance_m))
-            self.odometry_m += self.params.explore.back_off_m
+            self.bumped(motion.odom, math.copysign(1.0, distance_m))
         return motion.bumped
+
+    def bumped(self, pose: Pose2D, sign: float) -> None:
+        """A motion (forwards, ``sign`` +1, or backwards, -1) the bump sensor stopped at ``pose``: count it,
+        remember the contact, back off."""
+        self.collisions += 1
+        self.felt(pose, sign)
+        self.robot.move(-sign * self.params.explore.back_off_m)
+        self.odometry_m += self.params.explore.back_off_m
 
     def felt(self, pose: Pose2D, sign: float) -> None:
         """Remember a bump at ``pose`` (driving forwards, ``sign`` +1, or backwards, -1): the body's edge there."""
@@ -196,10 +201,7 @@ class _Run:
         result = self.route_check(distance_m, creep_m)
         self.odometry_m += result.crept_m
         if result.bumped:
-            self.collisions += 1
-            self.felt(self.robot.odometry(), 1.0)
-            self.robot.move(-self.params.explore.back_off_m)
-            self.odometry_m += self.params.explore.back_off_m
+            self.bumped(self.robot.odometry(), 1.0)
         return result
 
     def route_check(self, distance_m: float, creep_m: float) -> CheckResult:
