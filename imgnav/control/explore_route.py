@@ -18,7 +18,7 @@ from imgnav.control.drive_check import DriveCheck
 from imgnav.control.heading import heading_drift_rad
 from imgnav.control.robot import Motion, Robot
 from imgnav.control.servo import Servo
-from imgnav.control.servo_geometry import pose_from_relative, wrap
+from imgnav.control.servo_geometry import compose, pose_from_relative, wrap
 from imgnav.graph.features import SiftExtractor
 from imgnav.graph.model import MapGraph, RelativePose
 from imgnav.params import Params
@@ -52,9 +52,11 @@ def follow_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Pa
 
     Each leg (a, b) is driven as the stored odometry poses of its two nodes give it (their
     difference: both were taken one drive apart, so the odometry's drift between them is small),
-    from where the robot stands, taken to be a. Before each leg after the first the robot measures
-    its heading's drift since it stood at a (:func:`heading_drift_rad`, one view matched to a's
-    panorama) and turns that much less; without a measurement the last one is kept. A leg in
+    from where the robot stands, taken to be a. Turned towards b, the robot measures its heading's
+    drift since a was made (:func:`heading_drift_rad`, one view matched to a's panorama; after the
+    turn, whose own drift is the largest part) and turns that much less; without a measurement the
+    last one is kept. With ``explore.locate_legs`` one P3P look at b's views (:func:`_locate`) then
+    gives the way to b itself, which takes out the sideways drift too. A leg in
     ``same_place`` (either order) is not driven: its two nodes were made at one place, and their
     stored poses differ by the odometry's drift between the visits, not by a motion. Moves are at
     most ``capture.stop_spacing_m``; on a bump it backs off ``explore.back_off_m`` and gives up.
@@ -73,17 +75,23 @@ def follow_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Pa
     """
     step, driven, drift = params.capture.stop_spacing_m, 0.0, 0.0
     extract = SiftExtractor(params.features)
-    for k, (start, node) in enumerate(pairwise(route)):
+    servo = Servo(graph, extract, params) if params.explore.locate_legs else None
+    for start, node in pairwise(route):
         a, b = graph.nodes[start].odom, graph.nodes[node].odom
         if a is None or b is None or (start, node) in same_place or (node, start) in same_place:
             continue
         distance = math.hypot(b.x_m - a.x_m, b.y_m - a.y_m)
         if distance < 1e-3:
             continue
-        if k > 0:
-            measured = heading_drift_rad(robot, graph, start, extract, params.features)
-            drift = drift if measured is None else measured
-        robot.turn(wrap(math.atan2(b.y_m - a.y_m, b.x_m - a.x_m) - robot.odometry().yaw_rad - drift))
+        bearing = math.atan2(b.y_m - a.y_m, b.x_m - a.x_m)
+        robot.turn(wrap(bearing - robot.odometry().yaw_rad - drift))
+        measured = heading_drift_rad(robot, graph, start, extract, params.features)  # the turn drifted too
+        if measured is not None:
+            drift = measured
+            robot.turn(wrap(bearing - robot.odometry().yaw_rad - drift))
+        if servo is not None and (fix := _locate(robot, servo, node, (a, b), drift, params)) is not None:
+            turn, distance, drift = fix
+            robot.turn(turn)
         leg_start = robot.odometry()
         end = (leg_start.x_m + distance * math.cos(leg_start.yaw_rad),
                leg_start.y_m + distance * math.sin(leg_start.yaw_rad))
@@ -124,9 +132,33 @@ def follow_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Pa
 
 
 _ARRIVED_M = 0.05  # a leg's end this near is reached
+MAX_CORRECTION_M = 1.0  # a located pose this far from the odometry's belief is a wrong P3P solution
 MAX_DETOURS = 2  # a leg found blocked is side-stepped at most this often
 _DETOUR_TURNS_RAD = tuple(math.radians(a) for a in (25.0, -25.0, 50.0, -50.0))
 _DETOUR_M = 0.2  # ...this far, the first way the check finds free
+
+
+def _locate(robot: Robot, servo: Servo, node: int, leg: tuple[Pose2D, Pose2D], drift: float, params: Params
+            ) -> tuple[float, float, float] | None:  # fmt: skip
+    """One [S08] II-D look at a leg's end node: the (turn, distance) that reach it and the heading drift.
+
+    The robot believes it stands at the leg's start (stored odometry pose ``a``; its end ``node``'s ``b``),
+    heading as its odometry says less ``drift``; :meth:`Servo.look` at the node's views gives its pose
+    in b's frame by P3P, which takes out the position the odometry drifted sideways as well. None
+    when no pose is found, it lies ``MAX_CORRECTION_M`` or more from the belief, or the leg would
+    more than double (a wrong solution).
+    """
+    a, b = leg
+    odom = robot.odometry()
+    believed = compose(a.relative_to(b), Pose2D(0.0, 0.0, wrap(odom.yaw_rad - a.yaw_rad + drift)))
+    found = servo.look(robot, node, believed)[0]
+    if found is None or math.hypot(found.x_m - believed.x_m, found.y_m - believed.y_m) >= MAX_CORRECTION_M:
+        return None
+    distance = math.hypot(found.x_m, found.y_m)
+    if distance > 2.0 * math.hypot(b.x_m - a.x_m, b.y_m - a.y_m) + params.servo.tolerance_m:
+        return None
+    turn = wrap(math.atan2(-found.y_m, -found.x_m) - found.yaw_rad)
+    return turn, distance, wrap(found.yaw_rad - wrap(odom.yaw_rad - b.yaw_rad))
 
 
 def _distance_to(robot: Robot, point: tuple[float, float]) -> float:

@@ -26,6 +26,8 @@ class DriftingOdometry:
 
     def __init__(self, robot: SimRobot) -> None:
         self.robot, self.error_rad = robot, 0.0
+        self.shift_xy = (0.0, 0.0)  # ...and its position off by this much
+        self.turn_slip = 0.0  # a turn of a turns a * (1 + slip); the odometry reports a
 
     @property
     def calibration(self) -> CameraCalibration:
@@ -38,11 +40,12 @@ class DriftingOdometry:
         return self.robot.move(distance_m)
 
     def turn(self, angle_rad: float) -> Motion:
-        return self.robot.turn(angle_rad)
+        self.error_rad -= angle_rad * self.turn_slip
+        return self.robot.turn(angle_rad * (1.0 + self.turn_slip))
 
     def odometry(self) -> Pose2D:
         odom = self.robot.odometry()
-        return dataclasses.replace(odom, yaw_rad=odom.yaw_rad + self.error_rad)
+        return Pose2D(odom.x_m + self.shift_xy[0], odom.y_m + self.shift_xy[1], odom.yaw_rad + self.error_rad)
 
     def stop(self) -> None:
         self.robot.stop()
@@ -77,6 +80,37 @@ def test_a_route_is_driven_back_despite_a_heading_error() -> None:
     assert outcome.reached and not outcome.bumped
     end = sim.true_pose
     assert math.hypot(end.x_m - first.pose.x_m, end.y_m - first.pose.y_m) < 0.2
+
+
+def _end_error_m(sim: SimRobot, result: object, node: int) -> float:
+    truth = result.stops[node].observation.panorama[0].truth  # type: ignore[attr-defined]
+    assert truth is not None and truth.pose is not None
+    return math.hypot(sim.true_pose.x_m - truth.pose.x_m, sim.true_pose.y_m - truth.pose.y_m)
+
+
+def test_the_heading_a_turn_drifts_is_measured_after_the_turn() -> None:
+    sim, robot, params, result = _short_run(3)
+    robot.turn_slip = 0.12  # the route starts with a half turn: 20 deg more than the odometry says
+    outcome = follow_route(robot, result.graph, [2, 1, 0], params)
+    assert outcome.reached and not outcome.bumped
+    assert _end_error_m(sim, result, 0) < 0.2
+
+
+@pytest.mark.parametrize("locate", [True, False])
+def test_a_look_at_each_legs_end_takes_out_the_sideways_drift(locate: bool) -> None:
+    sim, robot, params, result = _short_run(3)
+    before = sim.odometry()
+    robot.turn(math.pi / 2.0)  # 0.3 m to the side of node 2, and the odometry never knew
+    sim.move(0.3)
+    robot.turn(-math.pi / 2.0)
+    after = sim.odometry()
+    robot.shift_xy = (before.x_m - after.x_m, before.y_m - after.y_m)
+    robot.error_rad = before.yaw_rad - after.yaw_rad
+    params = dataclasses.replace(params, explore=dataclasses.replace(params.explore, locate_legs=locate))
+    outcome = follow_route(robot, result.graph, [2, 1], params)
+    assert outcome.reached and not outcome.bumped
+    error = _end_error_m(sim, result, 1)
+    assert (error < 0.12) if locate else (error > 0.2)
 
 
 def test_a_revisit_leg_is_not_driven() -> None:
