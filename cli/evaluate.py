@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Annotated
 
@@ -174,6 +175,8 @@ def explore_command(
     sim: Annotated[list[str] | None, typer.Option("--sim", help="World(s) to explore (repeat for several).")] = None,
     seed: Annotated[int, typer.Option("--seed", help="Random seed (noise, random walk).")] = 0,
     max_stops: Annotated[int | None, typer.Option("--max-stops", help="Stop each run after this many stops.")] = None,
+    pictures: Annotated[Path | None, typer.Option(
+        "--pictures", help="Folder to draw each run's coverage in (floor seen, missed, the path).")] = None,
     params: ParamsFile = None,
     json: JsonFlag = False,
 ) -> None:
@@ -189,7 +192,7 @@ def explore_command(
         if world is None:
             msg = "eval explore RUN.mcap / MAP.h5 needs --world WORLD: the world the run was recorded in"
             raise ConfigError(msg)
-        _eval_explore_files(inputs, world, _params(params), json)
+        _eval_explore_files(inputs, world, _params(params), json, pictures)
         return
     if not sim or world is not None:
         msg = ("eval explore needs RUN.mcap or MAP.h5 inputs with --world WORLD, or --sim WORLD "
@@ -197,7 +200,7 @@ def explore_command(
         raise ConfigError(msg)
     from imgnav.api.explore import compare_policies
 
-    reports = [r for name in sim for r in compare_policies(name, seed, max_stops, _params(params))]
+    reports = [r for name in sim for r in compare_policies(name, seed, max_stops, _params(params), pictures)]
     if json:
         print_json(reports)
         return
@@ -207,16 +210,23 @@ def explore_command(
         table.add_row(r.world, r.policy, f"{r.coverage:.1%}", f"{r.coverage_reachable:.1%}", f"{r.travelled_m:.1f}",
                       _to_target(r.metres_to_target), str(r.nodes), str(r.collisions), str(r.reason))  # fmt: skip
     out.print(table)
+    _print_pictures(r.picture for r in reports)
+
+
+def _print_pictures(pictures: Iterable[Path | None]) -> None:
+    drawn = [str(p) for p in pictures if p is not None]
+    if drawn:
+        print(f"drew the coverage in {', '.join(drawn)}")
 
 
 def _to_target(metres: float) -> str:
     return "never" if metres == float("inf") else f"{metres:.1f}"
 
 
-def _eval_explore_files(inputs: list[Path], world: str, params: Params, json: bool) -> None:
+def _eval_explore_files(inputs: list[Path], world: str, params: Params, json: bool, pictures: Path | None) -> None:
     from imgnav.api.explore import eval_explore_files
 
-    result = eval_explore_files(inputs, world, params)
+    result = eval_explore_files(inputs, world, params, pictures)
     if json:
         print_json(result)
     else:
@@ -230,6 +240,7 @@ def _eval_explore_files(inputs: list[Path], world: str, params: Params, json: bo
                           str(r.collisions))  # fmt: skip
         if result.runs:
             out.print(table)
+        _print_pictures(r.picture for r in result.runs)
     for failure in result.failures:
         print_problem("error", failure.message)
     if result.exit_code is not ExitCode.OK:

@@ -33,6 +33,8 @@ def print_explore(report: ExploreReport) -> None:
         print(f"recorded {report.record} ({report.frames_recorded} frames)")
     if report.output is not None:
         print(f"wrote {report.output} ({report.index_note})")
+    if report.picture is not None:
+        print(f"drew the coverage in {report.picture}")
 
 
 def explore_command(
@@ -44,6 +46,8 @@ def explore_command(
     record: Annotated[
         Path | None, typer.Option("--record", help="Record every frame (with ground truth) and command to MCAP.")
     ] = None,
+    picture: Annotated[Path | None, typer.Option(
+        "--picture", help="Draw the coverage (floor seen, missed, the path) to this PNG.")] = None,
     params: ParamsFile = None,
     json: JsonFlag = False,
 ) -> None:
@@ -55,7 +59,7 @@ def explore_command(
         msg = "explore needs a robot: pass --sim WORLD (a built-in world or a world .toml)"
         raise InputError(msg)
     resolved = load_params(params) if params is not None else Params()
-    report = explore_sim(ExploreRequest(sim, policy, seed, max_stops, resolved, output, record))
+    report = explore_sim(ExploreRequest(sim, policy, seed, max_stops, resolved, output, record, picture))
     if json:
         print_json(report)
     else:

@@ -15,6 +15,7 @@ import numpy as np
 
 from imgnav import __version__
 from imgnav.adapters.frame_sources import InputFailure
+from imgnav.adapters.image_files import write_image
 from imgnav.adapters.map_store import map_info, save_map
 from imgnav.adapters.mcap import open_session
 from imgnav.adapters.recording_robot import RecordingRobot, command_bumped, read_commands
@@ -23,10 +24,12 @@ from imgnav.api.graph import params_json
 from imgnav.control.explore import ExploreEnd, ExplorePolicy, ExploreResult, explore
 from imgnav.control.robot import Robot, SimRobot
 from imgnav.errors import ExitCode, ImgnavError, InputError, LocalisationError
-from imgnav.evaluation.explore import CoverageFloor, coverage_floor, score_exploration, score_recording
+from imgnav.evaluation.explore import CoverageFloor, ExploreScore, coverage_floor, score_exploration, score_recording
+from imgnav.evaluation.explore_picture import draw_coverage
 from imgnav.localise.index import RetrievalIndex, train_index
 from imgnav.params import Params
 from imgnav.session import RobotProfile
+from imgnav.sim.world import World
 
 COVERAGE_TARGET = 0.95  # the issue's must-show: explored when 95 % of the free floor was seen
 
@@ -43,6 +46,7 @@ class ExploreRequest:
         params: all stage parameters.
         output: the map file to write (HDF5, with the retrieval index); None: no file.
         record: the MCAP file to record every frame (with ground truth) and command to; None: none.
+        picture: the PNG to draw the coverage in (seen / missed floor, the path); None: none.
     """
 
     world: str
@@ -52,6 +56,7 @@ class ExploreRequest:
     params: Params = field(default_factory=Params)
     output: Path | None = None
     record: Path | None = None
+    picture: Path | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -76,9 +81,25 @@ class ExploreReport:
     params: Params | None = None  # the resolved parameters, recorded with every result
     record: Path | None = None  # the MCAP recording of the run
     frames_recorded: int = 0
+    picture: Path | None = None  # the coverage picture
+
+
+PICTURE_SUFFIXES = (".png", ".jpg", ".jpeg")
+
+
+def check_picture_path(path: Path | None) -> None:
+    """Refuse a picture path that cannot be written as an image before a long run, not after it.
+
+    Raises:
+        InputError: not a .png / .jpg path.
+    """
+    if path is not None and path.suffix.lower() not in PICTURE_SUFFIXES:
+        msg = f"--picture {path}: give a .png or .jpg file to draw the coverage in"
+        raise InputError(msg)
 
 
 def _resolved(request: ExploreRequest) -> Params:
+    check_picture_path(request.picture)
     p = request.params
     if request.max_stops is None:
         return p
@@ -112,16 +133,17 @@ def explore_sim(request: ExploreRequest) -> ExploreReport:
         result = explore(robot, params, ExplorePolicy(request.policy), camera_height_m=sim.camera_height_m, rng=rng)
     finally:
         record = recorder.close() if recorder is not None else None
-    score = score_exploration(result, world, sim.camera_height_m, COVERAGE_TARGET,
-                              robot_radius_m=params.explore.robot_radius_m)  # fmt: skip
+    floor = coverage_floor(world, params.explore.robot_radius_m)
+    score = score_exploration(result, world, sim.camera_height_m, COVERAGE_TARGET, floor=floor)
     score = dataclasses.replace(score, collisions=sim.collisions)  # every motion the bump sensor stopped
     output, note = None, ""
     if request.output is not None:
         output, note = _save(result, params, request, request.output)
+    picture = write_image(request.picture, draw_coverage(world, floor, score)) if request.picture else None
     return ExploreReport(request.world, str(result.policy), request.seed, result.reason, len(result.stops),
                          len(result.graph.nodes), len(result.graph.edges), score.travelled_m, score.collisions,
                          score.coverage, score.coverage_reachable, score.metres_to_target, score.target, output,
-                         note, params, record, recorder.frames if recorder is not None else 0)  # fmt: skip
+                         note, params, record, recorder.frames if recorder is not None else 0, picture)  # fmt: skip
 
 
 def _record_metadata(request: ExploreRequest, camera_height_m: float) -> dict[str, str]:
@@ -146,11 +168,19 @@ def _save(result: ExploreResult, params: Params, request: ExploreRequest, output
     return save_map(graph, output, tool_version=__version__, index=index), note
 
 
-def compare_policies(world: str, seed: int = 0, max_stops: int | None = None,
-                     params: Params | None = None) -> list[ExploreReport]:  # fmt: skip
-    """Both policies in one world with one seed: the ``imgnav eval explore`` table's rows."""
+def compare_policies(world: str, seed: int = 0, max_stops: int | None = None, params: Params | None = None,
+                     pictures: Path | None = None) -> list[ExploreReport]:  # fmt: skip
+    """Both policies in one world with one seed: the ``imgnav eval explore`` table's rows.
+
+    With ``pictures`` (a folder), each run's coverage is drawn to ``WORLD-POLICY-seedS.png`` in it.
+    """
     p = params or Params()
-    return [explore_sim(ExploreRequest(world, policy, seed, max_stops, p)) for policy in ExplorePolicy]
+    return [explore_sim(ExploreRequest(world, policy, seed, max_stops, p, picture=_picture_in(
+        pictures, f"{Path(world).stem}-{policy}-seed{seed}"))) for policy in ExplorePolicy]
+
+
+def _picture_in(folder: Path | None, name: str) -> Path | None:
+    return folder / f"{name}.png" if folder is not None else None
 
 
 @dataclass(frozen=True, slots=True)
@@ -173,6 +203,7 @@ class RunReport:
     metres_to_target: float  # inf when the target coverage was never reached
     target: float
     map_file: Path | None = None  # the map that named the recording as its source
+    picture: Path | None = None  # the coverage picture
 
 
 @dataclass(frozen=True, slots=True)
@@ -206,10 +237,12 @@ class ExploreEvaluation:
 MAP_SUFFIXES = (".h5", ".hdf5")
 
 
-def eval_explore_files(inputs: list[Path], world: str, params: Params | None = None) -> ExploreEvaluation:
+def eval_explore_files(inputs: list[Path], world: str, params: Params | None = None,
+                       pictures: Path | None = None) -> ExploreEvaluation:  # fmt: skip
     """Score recorded explorations (``RUN.mcap``) or maps (``MAP.h5``, through the recordings they name).
 
     One input: its error is raised. Several: each failure is collected (one line) and the rest scored.
+    With ``pictures`` (a folder), each run's coverage is drawn to ``RUN.png`` in it.
 
     Raises:
         ConfigError: unknown world.
@@ -217,7 +250,8 @@ def eval_explore_files(inputs: list[Path], world: str, params: Params | None = N
             recording on disk; SessionError / DamagedSessionError / MappingError: a file cannot be read.
     """
     p = params or Params()
-    floor = coverage_floor(load_world(world), p.explore.robot_radius_m)
+    the_world = load_world(world)
+    floor = coverage_floor(the_world, p.explore.robot_radius_m)
     runs: list[RunReport] = []
     maps: list[MapSummary] = []
     failures: list[InputFailure] = []
@@ -226,9 +260,9 @@ def eval_explore_files(inputs: list[Path], world: str, params: Params | None = N
             if path.suffix.lower() in MAP_SUFFIXES:
                 summary, scored = _eval_map(path, world, floor, p)
                 maps.append(summary)
-                runs += scored
             else:
-                runs.append(eval_explore_run(path, world, floor, p))
+                scored = [eval_explore_run(path, world, floor, p)]
+            runs += [_drawn(r, the_world, floor, pictures) for r in scored]
         except ImgnavError as err:
             if len(inputs) == 1:
                 raise
@@ -236,8 +270,17 @@ def eval_explore_files(inputs: list[Path], world: str, params: Params | None = N
     return ExploreEvaluation(tuple(runs), tuple(maps), tuple(failures), p)
 
 
+def _drawn(scored: tuple[RunReport, ExploreScore], world: World, floor: CoverageFloor,
+           pictures: Path | None) -> RunReport:  # fmt: skip
+    report, score = scored
+    picture = _picture_in(pictures, report.source.stem)
+    if picture is None:
+        return report
+    return dataclasses.replace(report, picture=write_image(picture, draw_coverage(world, floor, score)))
+
+
 def eval_explore_run(run: Path, world: str, floor: CoverageFloor, params: Params,
-                     map_file: MapSummary | None = None) -> RunReport:  # fmt: skip
+                     map_file: MapSummary | None = None) -> tuple[RunReport, ExploreScore]:  # fmt: skip
     """Score one recording (frames with ground truth, commands) on ``floor``; see :func:`score_recording`.
 
     Raises:
@@ -257,9 +300,10 @@ def eval_explore_run(run: Path, world: str, floor: CoverageFloor, params: Params
         raise type(err)(f"{run}: {err}") from err
     s = scored.score
     nodes, edges = (map_file.nodes, map_file.edges) if map_file is not None else (scored.stops, None)
-    return RunReport(run, world, meta.get("world", ""), meta.get("policy", ""), scored.frames, scored.floor_views,
-                     scored.stops, nodes, edges, s.travelled_m, s.collisions, s.coverage, s.coverage_reachable,
-                     s.metres_to_target, s.target, map_file.path if map_file is not None else None)  # fmt: skip
+    report = RunReport(run, world, meta.get("world", ""), meta.get("policy", ""), scored.frames, scored.floor_views,
+                       scored.stops, nodes, edges, s.travelled_m, s.collisions, s.coverage, s.coverage_reachable,
+                       s.metres_to_target, s.target, map_file.path if map_file is not None else None)  # fmt: skip
+    return report, s
 
 
 def _camera_height_m(meta: dict[str, str], run: Path) -> float:
@@ -274,7 +318,8 @@ def _camera_height_m(meta: dict[str, str], run: Path) -> float:
         raise InputError(msg) from err
 
 
-def _eval_map(path: Path, world: str, floor: CoverageFloor, params: Params) -> tuple[MapSummary, list[RunReport]]:
+def _eval_map(path: Path, world: str, floor: CoverageFloor,
+              params: Params) -> tuple[MapSummary, list[tuple[RunReport, ExploreScore]]]:  # fmt: skip
     """A map's size, and each MCAP source it names that exists (as given, or beside the map) scored."""
     info = map_info(path)
     found = [r for r in (_on_disk(s, path) for s in info.sources) if r is not None]
@@ -295,5 +340,5 @@ def _on_disk(source: str, map_path: Path) -> Path | None:
 
 
 __all__ = ["COVERAGE_TARGET", "MAP_SUFFIXES", "ExploreEvaluation", "ExploreReport", "ExploreRequest",
-           "InputFailure", "MapSummary", "RunReport", "compare_policies", "eval_explore_files", "eval_explore_run",
-           "explore_sim"]  # fmt: skip
+           "InputFailure", "MapSummary", "RunReport", "check_picture_path", "compare_policies", "eval_explore_files",
+           "eval_explore_run", "explore_sim"]  # fmt: skip

@@ -171,7 +171,7 @@ def pose_from_points(query: Features, points: MapPoints, calib: CameraCalibratio
         return None
     if not ok or inl is None or len(inl) < params.min_inliers:
         return None
-    keep = np.asarray(inl).ravel()
+    keep = np.asarray(inl, dtype=np.intp).ravel()
     rvec, tvec = cv2.solvePnPRefineLM(obj[keep], img[keep], np.eye(3), None, rvec, tvec)
     rot, _ = cv2.Rodrigues(rvec)
     r_wc = np.asarray(rot, np.float64).T

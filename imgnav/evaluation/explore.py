@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
@@ -27,7 +27,7 @@ from imgnav.control.explore import ExploreResult
 from imgnav.errors import InputError
 from imgnav.graph.build import StopAssembler
 from imgnav.params import ExploreParams, GraphParams
-from imgnav.session import Frame
+from imgnav.session import Frame, Pose2D
 from imgnav.sim.geometry import inside_polygon, station_obstacle
 from imgnav.sim.world import World
 
@@ -210,6 +210,8 @@ class ExploreScore:
         collisions: bumps.
         metres_to_target: distance driven when coverage first reached ``target``; inf if never.
         target: the coverage that ``metres_to_target`` refers to.
+        seen: (N,) bool, the floor cells seen (of the :class:`CoverageFloor` scored on), for pictures.
+        path: the true pose at each stop, in order.
     """
 
     coverage: float
@@ -220,11 +222,13 @@ class ExploreScore:
     collisions: int
     metres_to_target: float
     target: float
+    seen: NDArray[np.bool_] = field(default_factory=lambda: np.zeros(0, dtype=bool), compare=False, repr=False)
+    path: tuple[Pose2D, ...] = field(default=(), compare=False, repr=False)
 
 
 def score_exploration(result: ExploreResult, world: World, camera_height_m: float, target: float = 0.95,
-                      cell_m: float = DEFAULT_CELL_M, robot_radius_m: float = ROBOT_RADIUS_M
-                      ) -> ExploreScore:  # fmt: skip
+                      cell_m: float = DEFAULT_CELL_M, robot_radius_m: float = ROBOT_RADIUS_M,
+                      floor: CoverageFloor | None = None) -> ExploreScore:  # fmt: skip
     """Coverage (after each stop and at the end), distance, nodes and collisions of a run.
 
     Args:
@@ -234,19 +238,22 @@ def score_exploration(result: ExploreResult, world: World, camera_height_m: floa
         target: coverage for ``metres_to_target``.
         cell_m: coverage grid step, metres.
         robot_radius_m: the body's radius, for the reachable floor.
+        floor: the floor to score on, when the caller has it (else built from the three above).
     """
-    floor = coverage_floor(world, robot_radius_m, cell_m)
+    floor = floor or coverage_floor(world, robot_radius_m, cell_m)
     seen = np.zeros(len(floor.grid.centres_xy), dtype=bool)
     per_stop, metres = [], math.inf
+    path: list[Pose2D] = []
     for stop in result.stops:
         for frame in (*stop.looks, *stop.observation.floor_views):  # a drive check's views too: the robot saw it
             seen |= seen_cells(floor.grid, frame, camera_height_m)
+        path += [v.truth.pose for v in stop.observation.floor_views[:1] if v.truth is not None and v.truth.pose]
         per_stop.append(float(seen.mean()) if seen.size else 0.0)
         if per_stop[-1] >= target and math.isinf(metres):
             metres = stop.travelled_m
     coverage, reachable = floor.coverage(seen)
     return ExploreScore(coverage, reachable, tuple(per_stop), result.travelled_m,
-                        len(result.graph.nodes), result.collisions, metres, target)  # fmt: skip
+                        len(result.graph.nodes), result.collisions, metres, target, seen, tuple(path))  # fmt: skip
 
 
 @dataclass(frozen=True, slots=True)
@@ -292,6 +299,7 @@ def score_recording(frames: Iterable[Frame], floor: CoverageFloor, camera_height
     seen = np.zeros(len(floor.grid.centres_xy), dtype=bool)
     n_frames, n_floor, stops, travelled, metres = 0, 0, 0, 0.0, math.inf
     per_stop: list[float] = []
+    path: list[Pose2D] = []
     last: tuple[float, float] | None = None
     for frame in frames:
         n_frames += 1
@@ -305,13 +313,15 @@ def score_recording(frames: Iterable[Frame], floor: CoverageFloor, camera_height
             n_floor += 1
         elif assembler.push(frame) is not None or not started:  # a new panorama begins
             started, stops = True, stops + 1
+            path += [pose] if pose is not None else []
             per_stop.append(float(seen.mean()) if seen.size else 0.0)
             metres = travelled if per_stop[-1] >= target and math.isinf(metres) else metres
     if n_floor == 0:
         msg = f"no floor views (head tilt above {math.degrees(gp.panorama_max_tilt_rad):.0f} deg) in {n_frames} frames"
         raise InputError(msg)
     coverage, reachable = floor.coverage(seen)
-    score = ExploreScore(coverage, reachable, tuple(per_stop), travelled, stops, collisions, metres, target)
+    score = ExploreScore(coverage, reachable, tuple(per_stop), travelled, stops, collisions, metres, target, seen,
+                         tuple(path))  # fmt: skip
     return RecordingScore(score, n_frames, n_floor, stops)
 
 

@@ -184,7 +184,8 @@ def _clean(mask: NDArray[np.bool_], seed: NDArray[np.bool_], params: FloorParams
         kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (params.close_px, params.close_px))
         out = np.asarray(cv2.morphologyEx(out, cv2.MORPH_CLOSE, kernel), dtype=np.uint8)
     if params.keep_connected:
-        count, comp = cv2.connectedComponents(out, connectivity=4)
+        count, labels = cv2.connectedComponents(out, connectivity=4)
+        comp = np.asarray(labels, dtype=np.intp)
         anchor = seed if (out[seed] > 0).any() else np.zeros_like(seed)
         keep = np.zeros(count, dtype=bool)
         keep[np.unique(comp[anchor])] = True

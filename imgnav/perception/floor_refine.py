@@ -102,7 +102,8 @@ def _wide_edges(edges: NDArray[np.bool_], min_width_px: int) -> NDArray[np.bool_
     """The edge pixels whose 8-connected fragment spans at least ``min_width_px`` columns (all if <= 1)."""
     if min_width_px <= 1:
         return edges
-    _, comp, stats, _ = cv2.connectedComponentsWithStats(edges.astype(np.uint8), connectivity=8)
+    _, labels, stats, _ = cv2.connectedComponentsWithStats(edges.astype(np.uint8), connectivity=8)
+    comp = np.asarray(labels, dtype=np.intp)
     keep = stats[:, cv2.CC_STAT_WIDTH] >= min_width_px
     keep[0] = False
     out: NDArray[np.bool_] = keep[comp]

@@ -160,7 +160,7 @@ def _wood(m: Material, u: F32, v: F32) -> F32:
     tone = 0.82 + 0.36 * cell_hash(plank, board, m.seed + 2)
     warp = value_noise(u * 4.0, v * 0.8, m.seed + 3)
     rings = 0.5 + 0.5 * np.sin(np.float32(2 * np.pi) * (u * np.float32(28.0) + 1.5 * warp))
-    grain = rings**4 * (0.75 + 0.25 * value_noise(u * 50.0, v * 2.0, m.seed + 4))
+    grain = (rings**4 * (0.75 + 0.25 * value_noise(u * 50.0, v * 2.0, m.seed + 4))).astype(np.float32)
     out = _mix(m.color, m.color2, np.float32(0.45) * grain) * tone[:, None]
     joint = _lines(fu, 0.006 / m.scale_m) | _lines(fv, 0.004 / length_m)
     out[joint] *= np.float32(0.55)
@@ -206,7 +206,7 @@ def _laminate(m: Material, u: F32, v: F32) -> F32:
     cloud = value_noise(u * 1.5, v * 1.5, m.seed + 1, 1)
     warp = value_noise(u * 2.0, v * 6.0, m.seed + 2)
     rings: F32 = np.float32(0.5) + np.float32(0.5) * np.sin(np.float32(2 * np.pi) * (v * np.float32(22.0) + 2.0 * warp))
-    out = _mix(m.color, m.color2, np.float32(0.35) * rings**3) * (1.0 + 0.12 * streak + 0.06 * cloud)[:, None]
+    out: F32 = _mix(m.color, m.color2, np.float32(0.35) * rings**3) * (1.0 + 0.12 * streak + 0.06 * cloud)[:, None]
     laminate_fixtures(out, u, v, m.seed, m.scale_m)
     return out
 

@@ -18,6 +18,21 @@ _MARGIN_PX = 40
 
 
 @dataclass(frozen=True, slots=True)
+class CellLayer:
+    """Floor cells to paint (a coverage grid, say).
+
+    Attributes:
+        centres_xy: (N, 2) world-frame cell centres, metres.
+        cell_m: the cell edge, metres.
+        colors_bgr: (N, 3) uint8 colour of each cell.
+    """
+
+    centres_xy: NDArray[np.float64]
+    cell_m: float
+    colors_bgr: NDArray[np.uint8]
+
+
+@dataclass(frozen=True, slots=True)
 class MapLayers:
     """What to draw over the world.
 
@@ -25,6 +40,8 @@ class MapLayers:
         truth: true trajectory (blue).
         odometry: odometry trajectory (red), drifting away from the truth.
         robot: the robot's pose to mark, with ``pan_rad`` and ``hfov_rad`` for its field of view.
+        cells: floor cells painted over the floor, under the obstacles and walls.
+        legend: extra (label, BGR colour) entries for the legend (what ``cells``' colours mean).
     """
 
     truth: Sequence[Pose2D] = ()
@@ -32,6 +49,8 @@ class MapLayers:
     robot: Pose2D | None = None
     pan_rad: float = 0.0
     hfov_rad: float = math.radians(50.0)
+    cells: CellLayer | None = None
+    legend: Sequence[tuple[str, tuple[int, int, int]]] = ()
 
 
 def _bgr(color: Color, gain: float = 1.0) -> tuple[int, int, int]:
@@ -67,6 +86,8 @@ def draw_map(world: World, layers: MapLayers | None = None, px_per_m: float = 60
     cv2.fillPoly(cv.img, [cv.poly(p) for p in outline], _bgr(world.floor.color, 1.3))
     for region in world.floor_regions:
         cv2.fillPoly(cv.img, [cv.poly(region.polygon)], _bgr(region.material.color, 1.3))
+    if layers.cells is not None:
+        _cells(cv, layers.cells)
     for ob in world.obstacles:
         cv2.fillPoly(cv.img, [cv.poly(ob.polygon)], _bgr(ob.material.color, 0.8))
         cv2.polylines(cv.img, [cv.poly(ob.polygon)], True, (40, 40, 40), 1, cv2.LINE_AA)
@@ -86,6 +107,15 @@ def draw_map(world: World, layers: MapLayers | None = None, px_per_m: float = 60
         _robot(cv, layers.robot, layers.pan_rad, layers.hfov_rad)
     _legend(cv, world, layers)
     return cv.img
+
+
+def _cells(cv: _Canvas, cells: CellLayer) -> None:
+    """Each cell as a filled square, half blended with the floor under it."""
+    paint = cv.img.copy()
+    half = cells.cell_m / 2.0
+    for (x, y), color in zip(cells.centres_xy, cells.colors_bgr, strict=True):
+        cv2.rectangle(paint, cv.px((x - half, y + half)), cv.px((x + half, y - half)), tuple(int(c) for c in color), -1)
+    cv2.addWeighted(paint, 0.6, cv.img, 0.4, 0.0, dst=cv.img)
 
 
 def _trajectory(cv: _Canvas, poses: Sequence[Pose2D], color: tuple[int, int, int]) -> None:
@@ -122,3 +152,8 @@ def _legend(cv: _Canvas, world: World, layers: MapLayers) -> None:
         if shown:
             cv2.line(cv.img, (x + 130 * i, 18), (x + 130 * i + 20, 18), color, 2)
             cv2.putText(cv.img, label, (x + 130 * i + 25, 22), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (0, 0, 0), 1)
+    x = _MARGIN_PX
+    for label, color in layers.legend:  # one row under the title
+        cv2.rectangle(cv.img, (x, 36), (x + 12, 48), color, -1)
+        cv2.putText(cv.img, label, (x + 17, 47), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (0, 0, 0), 1, cv2.LINE_AA)
+        x += 30 + 9 * len(label)

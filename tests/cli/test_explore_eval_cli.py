@@ -6,6 +6,7 @@ import dataclasses
 import json
 from pathlib import Path
 
+import cv2
 import pytest
 from cli_runner import assert_one_error_line, imgnav
 from synthetic import make_frames, write_session
@@ -16,7 +17,7 @@ def recorded(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, 
     """A 3-stop frontier run in the lab, recorded and mapped; the folder and the --sim report."""
     folder = tmp_path_factory.mktemp("explore")
     result = imgnav("explore", "--sim", "lab", "--max-stops", "3", "--record", "RUN.mcap", "-o", "MAP.h5", "--json",
-                    cwd=folder)  # fmt: skip
+                    "--picture", "LIVE.png", cwd=folder)  # fmt: skip
     assert result.returncode == 0, result.stderr
     return folder, json.loads(result.stdout)
 
@@ -36,6 +37,32 @@ def test_eval_explore_run_gives_the_coverage_the_simulated_run_reported(recorded
     assert (run["stops"], run["nodes"], run["edges"], run["floor_views"]) == (3, 3, None, 7 + 3 + 3 + 2 * 2)
     assert run["collisions"] == report["collisions"] == 0
     assert (run["policy"], run["recorded_world"]) == ("frontier", "lab")
+
+
+def _seen_share(picture: Path) -> float:
+    """Share of the painted floor cells drawn in the 'seen' green rather than the 'missed' red."""
+    img = cv2.imread(str(picture)).astype(int)
+    b, g, r = img[..., 0], img[..., 1], img[..., 2]
+    green, red = (g > r + 60) & (g > b + 60), (r > g + 60) & (r > b + 60)
+    assert green.sum() > 1000 and red.sum() > 1000  # 3 stops see some of the lab and miss most of it
+    return float(green.sum()) / float(green.sum() + red.sum())
+
+
+def test_the_coverage_picture_of_a_run_and_of_its_recording_agree(recorded: tuple[Path, dict[str, object]]) -> None:
+    folder, report = recorded
+    assert report["picture"] == "LIVE.png"
+    result = imgnav("eval", "explore", "RUN.mcap", "--world", "lab", "--pictures", "pics", cwd=folder)
+    assert result.returncode == 0, result.stderr
+    assert "drew the coverage in pics/RUN.png" in result.stdout
+    live, again = _seen_share(folder / "LIVE.png"), _seen_share(folder / "pics" / "RUN.png")
+    assert live == pytest.approx(again, abs=0.01)
+    # green: every seen cell; red: reachable cells not seen; so about the reachable coverage
+    assert live == pytest.approx(report["coverage_reachable"], abs=0.05)
+
+
+def test_a_picture_path_that_is_not_an_image_is_refused_before_the_run(tmp_path: Path) -> None:
+    result = imgnav("explore", "--sim", "lab", "--max-stops", "1", "--picture", tmp_path / "cover.txt")
+    assert "give a .png or .jpg file" in assert_one_error_line(result)
 
 
 def test_eval_explore_map_scores_the_recording_it_names(recorded: tuple[Path, dict[str, object]]) -> None:
