@@ -263,6 +263,7 @@ class ExploreParams:
     check_drive: bool = True  # a drive creeps check_creep_m, looks again, and the two views' parallax finds obstacles
     check_creep_m: float = 0.10  # ...the check's baseline (half the drive when that is shorter)
     locate_legs: bool = True  # an odometry route's leg starts with one P3P look at its end node ([S08] II-D)
+    anchor_arrivals: bool = True  # a route arriving at a node puts the pose there (imgnav.control.anchor)
     backtrack: str = "odometry"  # how a backtracking route is driven: "odometry" (go-to-pose) or "servo" ([S08] II-D)
 
 

@@ -23,6 +23,7 @@ from enum import StrEnum
 
 import numpy as np
 
+from imgnav.control.anchor import AnchoredRobot
 from imgnav.control.drive_check import CheckResult, check_drive
 from imgnav.control.explore_frontier import (
     FrontierBook,
@@ -98,7 +99,7 @@ MAX_LEG_FAILURES = 2  # a driven leg a route failed on this many times is planne
 class _Run:
     """The state one exploration carries: map, open list, floor model, bookkeeping."""
 
-    def __init__(self, robot: Robot, params: Params, camera_height_m: float) -> None:
+    def __init__(self, robot: AnchoredRobot, params: Params, camera_height_m: float) -> None:
         self.robot, self.params, self.camera_height_m = robot, params, camera_height_m
         self.graph = MapGraph(builder="sequence")
         self.builder = SequenceBuilder(self.graph, params, robot.calibration)
@@ -290,6 +291,8 @@ def _backtrack(run: _Run, here: ExploreStop, follower: RouteFollower) -> Explore
             key = (min(a, b), max(a, b))
             run.leg_failures[key] = run.leg_failures.get(key, 0) + 1
         return run.stop(_nearest(run, route.nodes), same_place=True)
+    if run.params.explore.anchor_arrivals:
+        _anchor_at(run, route.target, outcome.heading_drift_rad)
     pending = [f for f in run.book.frontiers if f.open and f.node == route.target]
     if pending:
         pending[0].open = False  # the destination: on arrival it leaves the list, the new stop re-detects it
@@ -300,6 +303,14 @@ def _backtrack(run: _Run, here: ExploreStop, follower: RouteFollower) -> Explore
             if f.open and f.node != route.target and run.book.leads_to(route.target, f):
                 f.blocked_at |= {route.target, arrived.node}
     return arrived
+
+
+def _anchor_at(run: _Run, node: int, heading_drift_rad: float | None) -> None:
+    """A route arrived at ``node``: the robot stands where it was made, facing as the route last measured
+    (its odometry heading plus the measured drift; unmeasured, as the odometry says)."""
+    here, there = run.robot.odometry(), run.book.poses[node]
+    yaw = here.yaw_rad + (heading_drift_rad or 0.0)
+    run.robot.anchor(Pose2D(there.x_m, there.y_m, math.remainder(yaw, math.tau)))
 
 
 def _nearest(run: _Run, nodes: Sequence[int]) -> int:
@@ -362,7 +373,7 @@ def explore(robot: Robot, params: Params | None = None, policy: ExplorePolicy = 
             msg = f"unknown explore.backtrack {p.explore.backtrack!r}; choose one of {', '.join(FOLLOWERS)}"
             raise ConfigError(msg)
         follower = FOLLOWERS[p.explore.backtrack]
-    run = _Run(robot, p, camera_height_m)
+    run = _Run(AnchoredRobot(robot), p, camera_height_m)
     here: ExploreStop | None = run.stop(None)
     while here is not None:
         if on_stop is not None:

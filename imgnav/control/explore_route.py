@@ -33,6 +33,7 @@ class RouteOutcome:
     bumped: bool
     driven_m: float
     failed_leg: tuple[int, int] | None = None  # the (from, to) nodes of the leg it gave up on
+    heading_drift_rad: float | None = None  # true heading - odometry heading at the end, as last measured
 
 
 class RouteFollower(Protocol):
@@ -64,6 +65,8 @@ def follow_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Pa
     an obstacle standing more than ``explore.clearance_m`` into the move ends the route there (the
     odometry's drift has brought the leg too near something), unless a side-step finds a way
     (:func:`_detour`, at most ``MAX_DETOURS`` a leg), after which the robot aims at the leg's end.
+    An arrival reports the heading drift last measured (None when nothing was measured), so the
+    explorer can put its pose back at the last node (:class:`imgnav.control.anchor.AnchoredRobot`).
 
     Args:
         robot: the robot.
@@ -73,7 +76,7 @@ def follow_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Pa
         same_place: legs between nodes made at one place.
         check: the drive check, or None to drive blind.
     """
-    step, driven, drift = params.capture.stop_spacing_m, 0.0, 0.0
+    step, driven, drift, measured_any = params.capture.stop_spacing_m, 0.0, 0.0, False
     extract = SiftExtractor(params.features)
     servo = Servo(graph, extract, params) if params.explore.locate_legs else None
     for start, node in pairwise(route):
@@ -87,10 +90,11 @@ def follow_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Pa
         robot.turn(wrap(bearing - robot.odometry().yaw_rad - drift))
         measured = heading_drift_rad(robot, graph, start, extract, params.features)  # the turn drifted too
         if measured is not None:
-            drift = measured
+            drift, measured_any = measured, True
             robot.turn(wrap(bearing - robot.odometry().yaw_rad - drift))
         if servo is not None and (fix := _locate(robot, servo, node, (a, b), drift, params)) is not None:
             turn, distance, drift = fix
+            measured_any = True
             robot.turn(turn)
         leg_start = robot.odometry()
         end = (leg_start.x_m + distance * math.cos(leg_start.yaw_rad),
@@ -128,7 +132,7 @@ def follow_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Pa
             if bumped:
                 robot.move(-params.explore.back_off_m)
                 return RouteOutcome(False, True, driven + params.explore.back_off_m, (start, node))
-    return RouteOutcome(True, False, driven)
+    return RouteOutcome(True, False, driven, heading_drift_rad=drift if measured_any else None)
 
 
 _ARRIVED_M = 0.05  # a leg's end this near is reached
