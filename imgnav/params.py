@@ -264,6 +264,8 @@ class ExploreParams:
     check_creep_m: float = 0.10  # ...the check's baseline (half the drive when that is shorter)
     locate_legs: bool = True  # an odometry route's leg starts with one P3P look at its end node ([S08] II-D)
     anchor_arrivals: bool = True  # a route arriving at a node puts the pose there (imgnav.control.anchor)
+    visual_heading: bool = False  # after a drive, the essential matrix's turn between the stops replaces the wheels'
+    visual_heading_min_inliers: int = 60  # ...when its view pairs have this many inliers
     backtrack: str = "odometry"  # how a backtracking route is driven: "odometry" (go-to-pose) or "servo" ([S08] II-D)
 
 

@@ -5,9 +5,11 @@ after tens of metres). An explorer that keeps its nodes, frontiers and contacts 
 lets that drift split one place into two nodes metres apart and aim frontiers at walls. When a
 backtracking route arrives at a node, the robot stands where that node was made (the route's
 legs were aimed by sight, :func:`imgnav.control.explore_route.follow_route`), facing as its last
-heading measurement says: :meth:`AnchoredRobot.anchor` then maps the odometry there, so
-everything made afterwards is in the map's frame again. Between anchors the pose is the odometry
-moved by one rigid transform, so every relative motion is the odometry's own.
+heading measurement says; after a drive from one stop to the next, the two panoramas' essential
+matrix ([S08] II-C) gives the turn between them better than the wheels do. :meth:`AnchoredRobot.anchor`
+then maps the odometry there, so everything made afterwards is in the map's frame again. Between
+anchors the pose is the odometry moved by one rigid transform, so every relative motion is the
+odometry's own.
 """
 
 from __future__ import annotations
@@ -32,9 +34,15 @@ class AnchoredRobot:
         self.robot = robot
         self.map_from_odom = _IDENTITY
 
-    def anchor(self, pose: Pose2D) -> None:
-        """The robot stands at ``pose`` (map frame) now: map the odometry there from here on."""
+    def anchor(self, pose: Pose2D) -> Pose2D:
+        """The robot stands at ``pose`` (map frame) now: map the odometry there from here on.
+
+        Returns:
+            The change of frame: a pose ``p`` of the old map frame is ``compose(change, p)`` in the new one.
+        """
+        before = self.map_from_odom
         self.map_from_odom = compose(pose, _inverse(self.robot.odometry()))
+        return compose(self.map_from_odom, _inverse(before))
 
     def _mapped(self, odom: Pose2D) -> Pose2D:
         return compose(self.map_from_odom, odom)
@@ -68,4 +76,9 @@ class AnchoredRobot:
         self.robot.stop()
 
 
-__all__ = ["AnchoredRobot"]
+def moved(frame: Frame, change: Pose2D) -> Frame:
+    """``frame`` with its odometry pose in the frame :meth:`AnchoredRobot.anchor` changed to."""
+    return frame if frame.odom is None else dataclasses.replace(frame, odom=compose(change, frame.odom))
+
+
+__all__ = ["AnchoredRobot", "moved"]

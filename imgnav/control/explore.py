@@ -23,7 +23,7 @@ from enum import StrEnum
 
 import numpy as np
 
-from imgnav.control.anchor import AnchoredRobot
+from imgnav.control.anchor import AnchoredRobot, moved
 from imgnav.control.drive_check import CheckResult, check_drive
 from imgnav.control.explore_frontier import (
     FrontierBook,
@@ -42,9 +42,10 @@ from imgnav.control.explore_route import (
 )
 from imgnav.control.explore_stop import Observation, observe
 from imgnav.control.robot import Robot
+from imgnav.control.servo_geometry import compose
 from imgnav.errors import ConfigError, NoRouteError
 from imgnav.graph.build import SequenceBuilder, Stop
-from imgnav.graph.model import EdgeKind, MapGraph
+from imgnav.graph.model import EdgeKind, MapGraph, PoseSource
 from imgnav.graph.plan import Planner
 from imgnav.params import Params
 from imgnav.perception.floor import FloorModel, segment_floor
@@ -127,6 +128,8 @@ class _Run:
         obs, self.model = observe(self.robot, self.model, self.params, self.camera_height_m, previous)
         self.builder.add(Stop(list(obs.panorama)))
         node = len(self.graph.nodes) - 1
+        if linked_from is not None and not same_place and self.params.explore.visual_heading:
+            obs = self.visual_heading(obs, linked_from, node)
         opened = self.book.add_stop(obs.odom, obs.polar, list(obs.frontiers))
         if linked_from is not None and linked_from != node:
             key = (min(linked_from, node), max(linked_from, node))
@@ -139,6 +142,27 @@ class _Run:
         self.looks.clear()
         self.stops.append(record)
         return record
+
+    def visual_heading(self, obs: Observation, came_from: int, node: int) -> Observation:
+        """After a drive from ``came_from``, the heading as the two panoramas' essential matrix turns it.
+
+        The sequence builder related the new node to the one it was driven from ([S08] II-C); an
+        essential-matrix yaw with ``explore.visual_heading_min_inliers`` inliers replaces the wheels'
+        turn since then (the pose stays where the odometry put it), and the stop, its node and its
+        frames move to the re-anchored frame.
+        """
+        edge = self.graph.edges.get((min(came_from, node), max(came_from, node)))
+        previous, here = self.graph.nodes[came_from].odom, self.graph.nodes[node].odom
+        if edge is None or edge.source is not PoseSource.ESSENTIAL or previous is None or here is None:
+            return obs
+        if edge.inliers < self.params.explore.visual_heading_min_inliers:
+            return obs
+        turn = edge.pose.yaw_rad if edge.a == came_from else -edge.pose.yaw_rad
+        change = self.robot.anchor(Pose2D(here.x_m, here.y_m, math.remainder(previous.yaw_rad + turn, math.tau)))
+        self.graph.nodes[node].odom = compose(change, here)
+        return dataclasses.replace(obs, odom=compose(change, obs.odom),
+                                   floor_views=tuple(moved(f, change) for f in obs.floor_views),
+                                   panorama=tuple(moved(f, change) for f in obs.panorama))  # fmt: skip
 
     def move(self, distance_m: float) -> bool:
         """Drive straight; on a bump back off. Returns whether it bumped."""

@@ -7,8 +7,9 @@ import math
 import pytest
 from synthetic import box_world
 
-from imgnav.control.anchor import AnchoredRobot
+from imgnav.control.anchor import AnchoredRobot, moved
 from imgnav.control.robot import SimRobot
+from imgnav.control.servo_geometry import compose
 from imgnav.session import Pose2D
 
 
@@ -42,3 +43,16 @@ def test_anchored_the_pose_frames_and_motions_follow_the_anchor_and_keep_the_odo
     frame = robot.capture(0.0, 0.0)
     assert frame.odom is not None and _close(frame.odom, turned) and _close(robot.odometry(), turned)
     assert frame.truth is not None and frame.truth.pose == sim.true_pose  # the truth is left alone
+
+
+def test_the_returned_change_moves_poses_and_frames_of_the_old_frame_into_the_new_one() -> None:
+    sim = SimRobot(box_world(), start=Pose2D(0.8, 2.0, 0.0), seed=3)
+    robot = AnchoredRobot(sim)
+    robot.move(0.3)
+    old_frame = robot.capture(0.0, 0.0)
+    old_pose = robot.odometry()
+    change = robot.anchor(Pose2D(1.0, 1.0, 0.7))
+    assert _close(compose(change, old_pose), robot.odometry(), 1e-9)  # the same place, in the new frame
+    new_frame = moved(old_frame, change)
+    assert new_frame.odom is not None and _close(new_frame.odom, robot.odometry(), 1e-9)
+    assert new_frame.image is old_frame.image

@@ -103,3 +103,22 @@ def test_servo_route_returns_to_the_first_node_by_look_and_move() -> None:
     assert outcome.reached and not outcome.bumped and outcome.driven_m > 0.3
     end = robot.true_pose
     assert math.hypot(end.x_m - first.pose.x_m, end.y_m - first.pose.y_m) <= result_params.servo.tolerance_m + 0.1
+
+
+def _heading_error_deg(params: Params) -> float:
+    """corridor-t seed 1 (a robot whose wheels turn it right as it drives): the last stop's map heading error."""
+    robot = SimRobot(load_world("corridor-t"), seed=1)
+    result = explore(robot, params, ExplorePolicy.FRONTIER, camera_height_m=robot.camera_height_m)
+    last = result.stops[-1].observation
+    truth = last.panorama[0].truth
+    assert truth is not None and result.graph.nodes[-1].odom == last.odom
+    return abs(math.degrees(math.remainder(truth.pose.yaw_rad - last.odom.yaw_rad, math.tau)))
+
+
+def test_the_essential_matrix_s_turn_between_stops_keeps_the_heading_the_wheels_lose() -> None:
+    base = _params(13)
+    on = dataclasses.replace(base, explore=dataclasses.replace(base.explore, visual_heading=True))
+    off = dataclasses.replace(base, explore=dataclasses.replace(base.explore, visual_heading=False))
+    wheels, seen = _heading_error_deg(off), _heading_error_deg(on)
+    assert wheels > 4.0  # 6 m of corridor: the wheels' heading is off by 5 deg...
+    assert seen < 2.5  # ...the stops' essential matrices keep it within about 1 deg
