@@ -223,14 +223,27 @@ class _Run:
 
     def check(self, distance_m: float, creep_m: float) -> CheckResult:
         """:func:`check_drive` with the run's floor model; a bump while creeping is a collision like any."""
-        result = self.route_check(distance_m, creep_m)
+        result = self.look(distance_m, creep_m)
         self.odometry_m += result.crept_m
         if result.bumped:
             self.bumped(self.robot.odometry(), 1.0)
         return result
 
     def route_check(self, distance_m: float, creep_m: float) -> CheckResult:
-        """:func:`check_drive` for a route's follower (which books the distance and any bump itself)."""
+        """:func:`check_drive` for a route's follower (which books the distance and any bump itself).
+
+        A bump felt before within the drive's band stops it short without creeping: the drift has brought
+        the leg to an obstacle the views missed once already (the follower side-steps it or gives up).
+        """
+        e = self.params.explore
+        half = e.robot_radius_m + e.clearance_m
+        felt = contact_distance_m(self.contacts, self.robot.odometry(), 0.0, half) - half
+        if felt < distance_m:
+            return CheckResult(max(felt, 0.0), 0.0, False)
+        return self.look(distance_m, creep_m)
+
+    def look(self, distance_m: float, creep_m: float) -> CheckResult:
+        """:func:`check_drive` with the run's floor model, its views kept for the stop's record."""
         result = check_drive(self.robot, self.model, self.params, self.camera_height_m, distance_m, creep_m)
         self.looks.extend(result.views)
         return result

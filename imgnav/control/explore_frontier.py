@@ -165,7 +165,12 @@ class FrontierBook:
         return self.params.robot_radius_m + self.params.clearance_m
 
     def explored(self, target: Point, only: int | None) -> bool:
-        """A node lies within ``reached_radius_m`` of ``target``, or a stop (all, or just ``only``) sees past it."""
+        """A node lies within ``reached_radius_m`` of ``target``, or a stop (all, or just ``only``) sees past it.
+
+        Seeing past means a boundary ``seen_beyond_m`` beyond the target; a view free as far as it sees
+        (inf) shows only its reach beyond, and counts when the target lies ``seen_beyond_open_m`` inside it
+        (a corridor's mouth seen from 1.5 m back does not explore the cross corridor beyond it).
+        """
         nodes = range(len(self.poses)) if only is None else (only,)
         for i in nodes:
             pose = self.poses[i]
@@ -174,8 +179,11 @@ class FrontierBook:
             if dist <= self.params.reached_radius_m:
                 return True
             if dist + self.params.seen_beyond_m <= self.seen_m:
-                r = min(range_at(self.polars[i], math.atan2(dy, dx) - pose.yaw_rad), self.seen_m)
-                if r >= dist + self.params.seen_beyond_m:  # NaN (unseen) compares False
+                r = range_at(self.polars[i], math.atan2(dy, dx) - pose.yaw_rad)
+                if r >= self.seen_m:  # free as far as the view sees: only the view's reach lies beyond
+                    if dist + self.params.seen_beyond_open_m <= self.seen_m:
+                        return True
+                elif r >= dist + self.params.seen_beyond_m:  # NaN (unseen) compares False
                     return True
         return False
 

@@ -8,8 +8,9 @@ import math
 import pytest
 
 from imgnav.adapters.world_files import load_world
+from imgnav.control.anchor import AnchoredRobot
 from imgnav.control.drive_check import CheckResult, check_drive
-from imgnav.control.explore import ExplorePolicy, explore
+from imgnav.control.explore import ExplorePolicy, _Run, explore
 from imgnav.control.explore_route import follow_route
 from imgnav.control.robot import SimRobot
 from imgnav.params import Params
@@ -112,3 +113,17 @@ def test_a_blocked_leg_is_side_stepped_and_the_route_goes_on() -> None:
     end = robot.true_pose
     assert math.hypot(end.x_m - first.pose.x_m, end.y_m - first.pose.y_m) < 0.25  # at node 0 all the same
     assert (start.x_m, start.y_m) != (end.x_m, end.y_m)
+
+
+def test_a_route_move_towards_a_bump_felt_before_stops_short_without_creeping() -> None:
+    sim = SimRobot(load_world("lab"), start=Pose2D(1.5, 1.5, 0.0), seed=0)
+    run = _Run(AnchoredRobot(sim), Params(), sim.camera_height_m)
+    clear = run.route_check(0.5, 0.1)  # open floor ahead: the ordinary check creeps and looks
+    assert clear.crept_m == pytest.approx(0.1) and clear.free_m > 0.3
+    here = run.robot.odometry()
+    run.felt(Pose2D(here.x_m + 0.3, here.y_m + 0.05, here.yaw_rad), 1.0)  # a bump's contact, 0.5 m ahead
+    before = sim.true_pose
+    blocked = run.route_check(0.5, 0.1)
+    assert blocked.crept_m == 0.0 and not blocked.bumped and sim.true_pose == before  # not a millimetre nearer
+    half = run.params.explore.robot_radius_m + run.params.explore.clearance_m
+    assert blocked.free_m == pytest.approx(0.5 - half, abs=0.01)

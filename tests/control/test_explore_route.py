@@ -140,3 +140,14 @@ def test_a_frontier_blocked_at_its_node_stays_open_for_a_node_that_sees_the_way_
     # a revisit of node 0's place re-detects the blocked frontier: it is not opened again
     assert book.blocked_here(Pose2D(0.05, 0.0, 0.0), frontier.target_xy)
     assert not book.blocked_here(Pose2D(0.0, 1.0, 0.0), frontier.target_xy)
+
+
+def test_a_view_free_as_far_as_it_sees_explores_only_targets_well_inside_its_reach() -> None:
+    params = ExploreParams()  # seen_beyond_m 0.5, seen_beyond_open_m 1.0
+    book = FrontierBook(params, seen_m=2.0)
+    book.add_stop(Pose2D(0.0, 0.0, 0.0), _plot(math.inf), [])  # free as far as seen, all round
+    assert book.explored((0.9, 0.0), None)  # 1.0 m inside the reach: seen past
+    assert not book.explored((1.3, 0.0), None)  # a corridor's mouth 1.3 m off: what lies beyond is unseen
+    book.add_stop(Pose2D(10.0, 0.0, 0.0), _plot(1.9), [])  # a boundary seen at 1.9 m
+    assert book.explored((11.3, 0.0), None)  # 0.6 m short of a boundary that was seen: explored
+    assert not book.explored((11.5, 0.0), None)  # 0.4 m short of it: not yet
