@@ -143,7 +143,7 @@ def test_a_frontier_blocked_at_its_node_stays_open_for_a_node_that_sees_the_way_
 
 
 def test_a_view_free_as_far_as_it_sees_explores_only_targets_well_inside_its_reach() -> None:
-    params = ExploreParams()  # seen_beyond_m 0.5, seen_beyond_open_m 1.0
+    params = ExploreParams(seen_beyond_m=0.5, seen_beyond_open_m=1.0)
     book = FrontierBook(params, seen_m=2.0)
     book.add_stop(Pose2D(0.0, 0.0, 0.0), _plot(math.inf), [])  # free as far as seen, all round
     assert book.explored((0.9, 0.0), None)  # 1.0 m inside the reach: seen past
