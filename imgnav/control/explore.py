@@ -42,7 +42,7 @@ from imgnav.control.explore_route import (
 )
 from imgnav.control.explore_stop import Observation, observe
 from imgnav.control.robot import Robot
-from imgnav.control.servo_geometry import compose
+from imgnav.control.servo_geometry import compose, wrap
 from imgnav.errors import ConfigError, NoRouteError
 from imgnav.graph.build import SequenceBuilder, Stop
 from imgnav.graph.model import EdgeKind, MapGraph, PoseSource
@@ -158,7 +158,7 @@ class _Run:
         if edge.inliers < self.params.explore.visual_heading_min_inliers:
             return obs
         turn = edge.pose.yaw_rad if edge.a == came_from else -edge.pose.yaw_rad
-        change = self.robot.anchor(Pose2D(here.x_m, here.y_m, math.remainder(previous.yaw_rad + turn, math.tau)))
+        change = self.robot.anchor(Pose2D(here.x_m, here.y_m, wrap(previous.yaw_rad + turn)))
         self.graph.nodes[node].odom = compose(change, here)
         return dataclasses.replace(obs, odom=compose(change, obs.odom),
                                    floor_views=tuple(moved(f, change) for f in obs.floor_views),
@@ -235,8 +235,7 @@ class _Run:
         A bump felt before within the drive's band stops it short without creeping: the drift has brought
         the leg to an obstacle the views missed once already (the follower side-steps it or gives up).
         """
-        e = self.params.explore
-        half = e.robot_radius_m + e.clearance_m
+        half = self.book.clearance_m
         felt = contact_distance_m(self.contacts, self.robot.odometry(), 0.0, half) - half
         if felt < distance_m:
             return CheckResult(max(felt, 0.0), 0.0, False)
@@ -347,7 +346,7 @@ def _anchor_at(run: _Run, node: int, heading_drift_rad: float | None) -> None:
     (its odometry heading plus the measured drift; unmeasured, as the odometry says)."""
     here, there = run.robot.odometry(), run.book.poses[node]
     yaw = here.yaw_rad + (heading_drift_rad or 0.0)
-    run.robot.anchor(Pose2D(there.x_m, there.y_m, math.remainder(yaw, math.tau)))
+    run.robot.anchor(Pose2D(there.x_m, there.y_m, wrap(yaw)))
 
 
 def _nearest(run: _Run, nodes: Sequence[int]) -> int:
