@@ -40,6 +40,16 @@ def seen_range_m(calib: CameraCalibration, tilt_rad: float, camera_height_m: flo
     return float(distance_from_phi(phi, tilt_rad, camera_height_m))
 
 
+def near_range_m(calib: CameraCalibration, tilt_rad: float, camera_height_m: float) -> float:
+    """The nearest floor a floor view sees straight ahead: the bottom image edge's ray (d = h cot(beta + phi)).
+
+    A polar range of 0 ("blocked in front": the column's bottom pixel is not floor) means an
+    obstacle nearer than about this distance.
+    """
+    phi = phi_from_row(calib.height_px - 0.5, calib.cy, calib.fy)
+    return float(distance_from_phi(phi, tilt_rad, camera_height_m))
+
+
 def range_at(polar: PolarRange, bearing_rad: float) -> float:
     """d(theta) of the plot bin nearest ``bearing_rad`` (robot frame); NaN outside the plot or unseen."""
     n = polar.ranges_m.size
@@ -52,23 +62,27 @@ def range_at(polar: PolarRange, bearing_rad: float) -> float:
     return float(polar.ranges_m[index]) if 0 <= index < n else math.nan
 
 
-def free_distance_m(polar: PolarRange, heading_rad: float, half_width_m: float, seen_m: float) -> float:
+def free_distance_m(polar: PolarRange, heading_rad: float, half_width_m: float, seen_m: float,
+                    near_m: float = 0.0) -> float:  # fmt: skip
     """How far a body ``2 half_width_m`` wide can drive along ``heading_rad`` before the plot's boundary.
 
     Every seen bin whose boundary point lies ahead and within ``half_width_m`` of the drive's line
     stops it at that point's distance along the line; inf ranges count as ``seen_m`` (free only as
-    far as seen). Unseen (NaN) bins are ignored.
+    far as seen), blocked ones (0) as ``near_m`` (an obstacle nearer than the view sees: left at 0,
+    one beside the drive's start would lie on no point ahead and be ignored). Unseen (NaN) bins are ignored.
 
     Args:
         polar: the stop's merged plot, robot frame.
         heading_rad: drive direction, robot frame.
         half_width_m: the body's radius (plus clearance), metres.
         seen_m: the floor views' reach (:func:`seen_range_m`), metres.
+        near_m: the nearest floor they see (:func:`near_range_m`), metres.
 
     Returns:
         Metres along the heading to the first boundary point in the swept band (``seen_m`` if none).
     """
     ranges = np.minimum(polar.ranges_m.astype(np.float64), seen_m)
+    ranges[ranges <= 0.0] = near_m
     relative = polar.angles_rad - heading_rad
     along, across = ranges * np.cos(relative), np.abs(ranges * np.sin(relative))
     with np.errstate(invalid="ignore"):
@@ -122,6 +136,7 @@ class FrontierBook:
     Attributes:
         params: clearance and the "explored" radii.
         seen_m: the floor views' reach, metres (:func:`seen_range_m`).
+        near_m: the nearest floor they see, metres (:func:`near_range_m`).
         poses: each node's odometry pose, by node id.
         polars: each node's merged plot (robot frame at that pose).
         frontiers: every frontier so far, open or not.
@@ -129,6 +144,7 @@ class FrontierBook:
 
     params: ExploreParams
     seen_m: float
+    near_m: float = 0.0
     poses: list[Pose2D] = field(default_factory=list)
     polars: list[PolarRange] = field(default_factory=list)
     frontiers: list[TrackedFrontier] = field(default_factory=list)
@@ -233,4 +249,5 @@ class FrontierBook:
         return wrap_angle(math.atan2(dy, dx) - pose.yaw_rad)
 
 
-__all__ = ["FrontierBook", "TrackedFrontier", "contact_distance_m", "free_distance_m", "range_at", "seen_range_m"]
+__all__ = ["FrontierBook", "TrackedFrontier", "contact_distance_m", "free_distance_m", "near_range_m", "range_at",
+           "seen_range_m"]

@@ -10,8 +10,9 @@ import pytest
 from imgnav.adapters.world_files import load_world
 from imgnav.control.anchor import AnchoredRobot
 from imgnav.control.drive_check import CheckResult, check_drive
-from imgnav.control.explore import ExplorePolicy, _Run, explore
+from imgnav.control.explore import ExplorePolicy, explore
 from imgnav.control.explore_route import follow_route
+from imgnav.control.explore_run import ExploreRun
 from imgnav.control.robot import SimRobot
 from imgnav.params import Params
 from imgnav.perception.floor import FloorModel, segment_floor
@@ -117,7 +118,7 @@ def test_a_blocked_leg_is_side_stepped_and_the_route_goes_on() -> None:
 
 def test_a_route_move_towards_a_bump_felt_before_stops_short_without_creeping() -> None:
     sim = SimRobot(load_world("lab"), start=Pose2D(1.5, 1.5, 0.0), seed=0)
-    run = _Run(AnchoredRobot(sim), Params(), sim.camera_height_m)
+    run = ExploreRun(AnchoredRobot(sim), Params(), sim.camera_height_m)
     clear = run.route_check(0.5, 0.1)  # open floor ahead: the ordinary check creeps and looks
     assert clear.crept_m == pytest.approx(0.1) and clear.free_m > 0.3
     here = run.robot.odometry()

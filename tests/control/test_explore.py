@@ -11,7 +11,7 @@ from synthetic import box_world
 
 from imgnav.adapters.world_files import load_world
 from imgnav.control.explore import ExploreEnd, ExplorePolicy, explore, servo_route
-from imgnav.control.explore_frontier import free_distance_m, range_at, seen_range_m
+from imgnav.control.explore_frontier import free_distance_m, near_range_m, range_at, seen_range_m
 from imgnav.control.robot import SimRobot
 from imgnav.errors import ConfigError, InputError
 from imgnav.evaluation.explore import FloorGrid, free_floor_grid, score_exploration, seen_cells
@@ -91,6 +91,21 @@ def test_seen_range_and_free_distance_hand_cases() -> None:
     assert math.isnan(range_at(polar, math.radians(90.0)))
     free = PolarRange(-1.0, 0.01, np.full(200, np.inf, np.float32), 10.0)
     assert free_distance_m(free, 0.0, 0.3, 2.0) == pytest.approx(2.0 * math.cos(math.asin(0.15)), abs=0.01)
+
+
+def test_a_blocked_bin_beside_the_drive_stops_it_at_the_views_near_edge() -> None:
+    # lab seed 0 bumped a chair corner 28 deg left of the drive, 0.34 m off: the view's bottom-left
+    # columns were not floor (range 0), which lies on no point ahead of the robot
+    calib = CameraCalibration.from_fov(320, 240, math.radians(50.0))
+    near = near_range_m(calib, math.radians(30.0), 0.4)
+    bottom = math.atan((239.5 - calib.cy) / calib.fy)
+    assert near == pytest.approx(0.4 / math.tan(math.radians(30.0) + bottom))
+    angles = np.arange(-25, 35) * math.radians(1.0)
+    ranges = np.where(angles > math.radians(26.0), 0.0, 1.5).astype(np.float32)
+    polar = PolarRange(float(angles[0]), math.radians(1.0), ranges, 10.0)
+    assert free_distance_m(polar, 0.0, 0.3, 2.0) > 1.0  # read as before: the obstacle is nowhere ahead
+    assert free_distance_m(polar, 0.0, 0.3, 2.0, near) == pytest.approx(near * math.cos(math.radians(34.0)), abs=1e-3)
+    assert free_distance_m(polar, math.radians(-40.0), 0.3, 2.0, near) > 1.0  # a drive away from it is free
 
 
 def test_servo_route_returns_to_the_first_node_by_look_and_move() -> None:

@@ -1,0 +1,236 @@
+"""The state one exploration carries ([S08] Alg. 1, [M07] III-A): the map, the open list, the floor model,
+the drives and their checks, the bookkeeping; and the run's records (:class:`ExploreStop`, :class:`ExploreResult`).
+
+The policies' decisions live in :mod:`imgnav.control.explore`; this module is what they act through.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from enum import StrEnum
+
+from imgnav.control.anchor import AnchoredRobot, moved
+from imgnav.control.drive_check import CheckResult, check_drive
+from imgnav.control.explore_frontier import (
+    FrontierBook,
+    Point,
+    contact_distance_m,
+    free_distance_m,
+    near_range_m,
+    seen_range_m,
+)
+from imgnav.control.explore_stop import Observation, observe
+from imgnav.control.servo_geometry import compose, wrap
+from imgnav.graph.build import SequenceBuilder, Stop
+from imgnav.graph.model import EdgeKind, MapGraph, PoseSource
+from imgnav.params import Params
+from imgnav.perception.floor import FloorModel, segment_floor
+from imgnav.perception.horizon import polar_from_mask
+from imgnav.session import Frame, HeadAngles, Pose2D
+
+
+class ExplorePolicy(StrEnum):
+    """How the next motion is chosen."""
+
+    FRONTIER = "frontier"  # [S08] Alg. 1
+    RANDOM = "random"  # [M07] III-A
+
+
+class ExploreEnd(StrEnum):
+    """Why a run ended."""
+
+    EXPLORED = "explored"  # no open frontier anywhere
+    MAX_STOPS = "max_stops"
+    MAX_DISTANCE = "max_distance"
+
+
+@dataclass(frozen=True, slots=True)
+class ExploreStop:
+    """One stop of the run: its node and what it saw, with the distance driven so far."""
+
+    node: int
+    observation: Observation
+    travelled_m: float
+    opened: int  # frontiers it opened (0 for the random walk)
+    looks: tuple[Frame, ...] = ()  # drive checks' floor views taken since the stop before (imgnav.control.drive_check)
+
+
+@dataclass(frozen=True, slots=True)
+class ExploreResult:
+    """A finished exploration: the map and how it went."""
+
+    graph: MapGraph
+    stops: tuple[ExploreStop, ...]
+    travelled_m: float
+    collisions: int
+    reason: ExploreEnd
+    policy: ExplorePolicy
+
+
+class ExploreRun:
+    """The state one exploration carries: map, open list, floor model, bookkeeping."""
+
+    def __init__(self, robot: AnchoredRobot, params: Params, camera_height_m: float) -> None:
+        self.robot, self.params, self.camera_height_m = robot, params, camera_height_m
+        self.graph = MapGraph(builder="sequence")
+        self.builder = SequenceBuilder(self.graph, params, robot.calibration)
+        sight = (robot.calibration, params.capture.floor_tilt_rad, camera_height_m)
+        self.book = FrontierBook(params.explore, seen_range_m(*sight), near_range_m(*sight))
+        self.model: FloorModel | None = None
+        self.stops: list[ExploreStop] = []
+        self.driven: set[tuple[int, int]] = set()  # node pairs the robot drove between in a straight line
+        self.same_place: set[tuple[int, int]] = set()  # ...and pairs made at one place (a revisit: no drive)
+        self.leg_failures: dict[tuple[int, int], int] = {}  # driven pairs a route failed on, how often
+        self.odometry_m = 0.0
+        self.collisions = 0
+        self.contacts: list[Point] = []  # odometry-frame points where the bump sensor fired
+        self.looks: list[Frame] = []  # the drive checks' views since the last stop
+
+    @property
+    def travelled_m(self) -> float:
+        true_m = getattr(self.robot, "travelled_m", None)
+        return float(true_m) if isinstance(true_m, int | float) else self.odometry_m
+
+    def stop(self, linked_from: int | None, same_place: bool = False) -> ExploreStop:
+        """Capture a stop, add its node; ``linked_from``: the node it was driven to straight from
+        (``same_place``: the robot stands where that node was made, back there by a route)."""
+        previous = self.stops[-1].observation if self.stops else None
+        obs, self.model = observe(self.robot, self.model, self.params, self.camera_height_m, previous)
+        self.builder.add(Stop(list(obs.panorama)))
+        node = len(self.graph.nodes) - 1
+        if linked_from is not None and not same_place and self.params.explore.visual_heading:
+            obs = self.visual_heading(obs, linked_from, node)
+        opened = self.book.add_stop(obs.odom, obs.polar, list(obs.frontiers))
+        if linked_from is not None and linked_from != node:
+            key = (min(linked_from, node), max(linked_from, node))
+            if key not in self.graph.edges:
+                self.builder.link(self.graph.nodes[linked_from], self.graph.nodes[node], EdgeKind.ROUTE)
+            self.driven.add(key)
+            if same_place:
+                self.same_place.add(key)
+        record = ExploreStop(node, obs, self.travelled_m, opened, tuple(self.looks))
+        self.looks.clear()
+        self.stops.append(record)
+        return record
+
+    def visual_heading(self, obs: Observation, came_from: int, node: int) -> Observation:
+        """After a drive from ``came_from``, the heading as the two panoramas' essential matrix turns it.
+
+        The sequence builder related the new node to the one it was driven from ([S08] II-C); an
+        essential-matrix yaw with ``explore.visual_heading_min_inliers`` inliers replaces the wheels'
+        turn since then (the pose stays where the odometry put it), and the stop, its node and its
+        frames move to the re-anchored frame.
+        """
+        edge = self.graph.edges.get((min(came_from, node), max(came_from, node)))
+        previous, here = self.graph.nodes[came_from].odom, self.graph.nodes[node].odom
+        if edge is None or edge.source is not PoseSource.ESSENTIAL or previous is None or here is None:
+            return obs
+        if edge.inliers < self.params.explore.visual_heading_min_inliers:
+            return obs
+        turn = edge.pose.yaw_rad if edge.a == came_from else -edge.pose.yaw_rad
+        change = self.robot.anchor(Pose2D(here.x_m, here.y_m, wrap(previous.yaw_rad + turn)))
+        self.graph.nodes[node].odom = compose(change, here)
+        return dataclasses.replace(obs, odom=compose(change, obs.odom),
+                                   floor_views=tuple(moved(f, change) for f in obs.floor_views),
+                                   panorama=tuple(moved(f, change) for f in obs.panorama))  # fmt: skip
+
+    def move(self, distance_m: float) -> bool:
+        """Drive straight; on a bump back off. Returns whether it bumped."""
+        motion = self.robot.move(distance_m)
+        self.odometry_m += abs(distance_m)
+        if motion.bumped:
+            self.bumped(motion.odom, math.copysign(1.0, distance_m))
+        return motion.bumped
+
+    def bumped(self, pose: Pose2D, sign: float) -> None:
+        """A motion (forwards, ``sign`` +1, or backwards, -1) the bump sensor stopped at ``pose``: count it,
+        remember the contact, back off."""
+        self.collisions += 1
+        self.felt(pose, sign)
+        self.robot.move(-sign * self.params.explore.back_off_m)
+        self.odometry_m += self.params.explore.back_off_m
+
+    def felt(self, pose: Pose2D, sign: float) -> None:
+        """Remember a bump at ``pose`` (driving forwards, ``sign`` +1, or backwards, -1): the body's edge there."""
+        reach = sign * self.params.explore.robot_radius_m
+        self.contacts.append((pose.x_m + reach * math.cos(pose.yaw_rad), pose.y_m + reach * math.sin(pose.yaw_rad)))
+
+    def limit(self) -> ExploreEnd | None:
+        e = self.params.explore
+        if len(self.stops) >= e.max_stops:
+            return ExploreEnd.MAX_STOPS
+        if self.travelled_m >= e.max_distance_m:
+            return ExploreEnd.MAX_DISTANCE
+        return None
+
+    def allowed_m(self, observation: Observation, bearing_rad: float) -> float:
+        """How far a drive along ``bearing_rad`` (the stop's frame) may go: free range less radius and clearance.
+
+        The range is the plot's, cut short by any bump felt earlier in the swept band.
+        """
+        e = self.params.explore
+        half = e.robot_radius_m + e.clearance_m
+        free = free_distance_m(observation.polar, bearing_rad, half, self.book.seen_m, self.book.near_m)
+        felt = contact_distance_m(self.contacts, observation.odom, bearing_rad, half)
+        return min(free, felt) - half
+
+    def look_ahead(self) -> float:
+        """Look straight along the drive (a floor view at pan 0) and return how far it is free.
+
+        The stop's floor views saw the drive's direction at some pan, often near an image edge;
+        a view centred on it, segmented with the carried model, catches an obstacle they missed.
+        """
+        cap, e = self.params.capture, self.params.explore
+        frame = self.robot.capture(0.0, cap.floor_tilt_rad)
+        result = segment_floor(frame.image, self.model, self.params.floor)
+        if result.blocked:
+            return 0.0
+        calib = frame.calibration or self.robot.calibration
+        polar = polar_from_mask(result.mask, calib, HeadAngles(0.0, cap.floor_tilt_rad), self.camera_height_m,
+                                self.params.horizon)  # fmt: skip
+        half = e.robot_radius_m + e.clearance_m
+        return free_distance_m(polar, 0.0, half, self.book.seen_m, self.book.near_m) - half
+
+    def check(self, distance_m: float, creep_m: float) -> CheckResult:
+        """:func:`check_drive` with the run's floor model; a bump while creeping is a collision like any."""
+        result = self.look(distance_m, creep_m)
+        self.odometry_m += result.crept_m
+        if result.bumped:
+            self.bumped(self.robot.odometry(), 1.0)
+        return result
+
+    def route_check(self, distance_m: float, creep_m: float) -> CheckResult:
+        """:func:`check_drive` for a route's follower (which books the distance and any bump itself).
+
+        A bump felt before within the drive's band stops it short without creeping: the drift has brought
+        the leg to an obstacle the views missed once already (the follower side-steps it or gives up).
+        """
+        half = self.book.clearance_m
+        felt = contact_distance_m(self.contacts, self.robot.odometry(), 0.0, half) - half
+        if felt < distance_m:
+            return CheckResult(max(felt, 0.0), 0.0, False)
+        return self.look(distance_m, creep_m)
+
+    def look(self, distance_m: float, creep_m: float) -> CheckResult:
+        """:func:`check_drive` with the run's floor model, its views kept for the stop's record."""
+        result = check_drive(self.robot, self.model, self.params, self.camera_height_m, distance_m, creep_m)
+        self.looks.extend(result.views)
+        return result
+
+    def ahead_of(self, pose: Pose2D) -> float:
+        """How far ``pose`` lies ahead of the robot along its heading (odometry), metres."""
+        now = self.robot.odometry()
+        return (pose.x_m - now.x_m) * math.cos(now.yaw_rad) + (pose.y_m - now.y_m) * math.sin(now.yaw_rad)
+
+    def result(self, reason: ExploreEnd, policy: ExplorePolicy) -> ExploreResult:
+        """The run; checks after the last stop (that led nowhere) go with it."""
+        if self.looks and self.stops:
+            last = self.stops[-1]
+            self.stops[-1] = dataclasses.replace(last, looks=last.looks + tuple(self.looks))
+            self.looks.clear()
+        return ExploreResult(self.graph, tuple(self.stops), self.travelled_m, self.collisions, reason, policy)
+
+
+__all__ = ["ExploreEnd", "ExplorePolicy", "ExploreResult", "ExploreRun", "ExploreStop"]
