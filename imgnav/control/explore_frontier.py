@@ -21,6 +21,13 @@ from imgnav.session import CameraCalibration, Pose2D
 from imgnav.session.polar import PolarRange
 
 Point = tuple[float, float]
+Boundary = tuple[Point, float]  # a point where the floor ends, and its distance from the stop that measured it
+
+
+def _farther(pose: Pose2D, boundary: Boundary) -> bool:
+    """``pose`` lies farther from the boundary point than the stop that measured it."""
+    (x, y), measured_m = boundary
+    return math.hypot(x - pose.x_m, y - pose.y_m) > measured_m + 1e-9
 
 
 def seen_range_m(calib: CameraCalibration, tilt_rad: float, camera_height_m: float) -> float:
@@ -121,12 +128,15 @@ class TrackedFrontier:
         target_xy: the point to drive to, odometry frame, metres.
         open: still unexplored.
         blocked_at: nodes a drive towards it was blocked at (the straight line was not free there).
+        boundary: where its stop measured the floor ending along it, odometry frame, and how far from
+            that stop (None: free as far as seen).
     """
 
     node: int
     target_xy: Point
     open: bool = True
     blocked_at: set[int] = field(default_factory=set)
+    boundary: Boundary | None = None
 
 
 @dataclass(slots=True)
@@ -159,15 +169,23 @@ class FrontierBook:
         self.polars.append(polar)
         node = len(self.poses) - 1
         for frontier in self.frontiers:
-            if frontier.open and self.explored(frontier.target_xy, node):
+            if frontier.open and self.explored(frontier.target_xy, node, frontier.boundary):
                 frontier.open = False
         opened = 0
         for f in found:
-            target = self.target_from(pose, f)
-            if not self.explored(target, None) and not self.blocked_here(pose, target):
-                self.frontiers.append(TrackedFrontier(node, target))
+            target, boundary = self.target_from(pose, f), self.boundary_from(pose, f)
+            if not self.explored(target, None, boundary) and not self.blocked_here(pose, target):
+                self.frontiers.append(TrackedFrontier(node, target, boundary=boundary))
                 opened += 1
         return opened
+
+    def boundary_from(self, pose: Pose2D, frontier: Frontier) -> Boundary | None:
+        """Where the floor ends along a frontier, odometry frame, with its distance (None: free as far as seen)."""
+        d = frontier.distance_m
+        if math.isinf(d):
+            return None
+        heading = pose.yaw_rad + frontier.bearing_rad
+        return (pose.x_m + d * math.cos(heading), pose.y_m + d * math.sin(heading)), d
 
     def target_from(self, pose: Pose2D, frontier: Frontier) -> Point:
         """The odometry-frame point a frontier leads to (clearance short of a measured boundary)."""
@@ -180,12 +198,17 @@ class FrontierBook:
     def clearance_m(self) -> float:
         return self.params.robot_radius_m + self.params.clearance_m
 
-    def explored(self, target: Point, only: int | None) -> bool:
+    def explored(self, target: Point, only: int | None, boundary: Boundary | None = None) -> bool:
         """A node lies within ``reached_radius_m`` of ``target``, or a stop (all, or just ``only``) sees past it.
 
         Seeing past means a boundary ``seen_beyond_m`` beyond the target; a view free as far as it sees
         (inf) shows only its reach beyond, and counts when the target lies ``seen_beyond_open_m`` inside it
         (a corridor's mouth seen from 1.5 m back does not explore the cross corridor beyond it).
+        A frontier whose stop measured the floor ending at ``boundary`` (the point, and its distance
+        from that stop) is seen past only from a stop at least as near that point: the nearer view
+        decides where the floor ends (corridor-t's vinyl, not yet learnt, ends the floor 1.4 m from
+        the stem's mouth, where a stop 0.5 m back saw floor going on; believing the farther view
+        left the cross corridor unexplored).
         """
         nodes = range(len(self.poses)) if only is None else (only,)
         for i in nodes:
@@ -194,6 +217,8 @@ class FrontierBook:
             dist = math.hypot(dx, dy)
             if dist <= self.params.reached_radius_m:
                 return True
+            if boundary is not None and _farther(pose, boundary):
+                continue
             if dist + self.params.seen_beyond_m <= self.seen_m:
                 r = range_at(self.polars[i], math.atan2(dy, dx) - pose.yaw_rad)
                 if r >= self.seen_m:  # free as far as the view sees: only the view's reach lies beyond

@@ -151,3 +151,22 @@ def test_a_view_free_as_far_as_it_sees_explores_only_targets_well_inside_its_rea
     book.add_stop(Pose2D(10.0, 0.0, 0.0), _plot(1.9), [])  # a boundary seen at 1.9 m
     assert book.explored((11.3, 0.0), None)  # 0.6 m short of a boundary that was seen: explored
     assert not book.explored((11.5, 0.0), None)  # 0.4 m short of it: not yet
+
+
+def test_a_boundary_a_stop_measures_is_not_seen_past_by_a_view_farther_from_it() -> None:
+    # corridor-t seed 1: a stop 0.5 m back in the stem saw the floor going on where the stop at the
+    # mouth saw it end (the cross corridor's vinyl, not yet learnt); the farther view closed the
+    # mouth's frontiers and the run ended "explored" at 52 %
+    book = FrontierBook(ExploreParams(), seen_m=2.1)
+    book.add_stop(Pose2D(0.0, 0.0, 0.0), _plot(math.inf), [])  # free as far as seen, all round
+    mouth = Frontier(math.radians(35.0), 1.4, 0.0, 1.2, 1.2)  # the floor ends 1.4 m off at 35 deg
+    assert book.explored(book.target_from(Pose2D(0.5, 0.0, 0.0), mouth), None)  # the old rule: seen past
+    assert book.add_stop(Pose2D(0.5, 0.0, 0.0), _plot(1.4), [mouth]) == 1  # the nearer view decides: open
+    frontier = book.frontiers[0]
+    assert frontier.open and frontier.boundary is not None
+    assert frontier.boundary[1] == pytest.approx(1.4)
+    book.add_stop(Pose2D(0.3, -0.1, 0.0), _plot(math.inf), [])  # farther from the boundary again: still open
+    assert frontier.open
+    near = Pose2D(0.9, 0.3, 0.0)  # a later stop nearer the boundary sees the floor going on: explored
+    book.add_stop(near, _plot(math.inf), [])
+    assert not frontier.open
