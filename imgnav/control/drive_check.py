@@ -15,12 +15,15 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import NDArray
 
+from imgnav.control.explore_frontier import free_distance_m, near_range_m, seen_range_m
 from imgnav.control.robot import Robot
 from imgnav.params import Params
 from imgnav.perception.floor import FloorModel, segment_floor
+from imgnav.perception.horizon import polar_from_mask
 from imgnav.perception.parallax import ground_evidence, obstacle_point
-from imgnav.session import Frame, HeadAngles
+from imgnav.session import CameraCalibration, Frame, HeadAngles
 
 
 @dataclass(frozen=True, slots=True)
@@ -50,7 +53,8 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
 
     Returns:
         The rest of the drive, ``distance_m`` less the creep, cut short by an obstacle's nearest point
-        less the robot's radius and clearance.
+        less the robot's radius and clearance, and (``explore.check_colours``, with a model) by where
+        the crept view's floor colours end in the drive's band.
     """
     cap, e = params.capture, params.explore
     head = HeadAngles(0.0, cap.floor_tilt_rad)
@@ -66,7 +70,24 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
                                mask, params.parallax)  # fmt: skip
     half = e.robot_radius_m + e.clearance_m
     point = obstacle_point(evidence, calib, head, camera_height_m, 0.0, half, rest + half, params.parallax)
-    return CheckResult(rest if point is None else min(rest, point[0] - half), creep_m, False, (before, now))
+    free = rest if point is None else min(rest, point[0] - half)
+    if model is not None and e.check_colours:
+        free = min(free, _colour_free_m(mask, calib, head, camera_height_m, params) - half)
+    return CheckResult(free, creep_m, False, (before, now))
+
+
+def _colour_free_m(mask: NDArray[np.bool_], calib: CameraCalibration, head: HeadAngles, camera_height_m: float,
+                   params: Params) -> float:  # fmt: skip
+    """How far the drive's band is floor by colour ([S08] II-A, B) in the view straight along it.
+
+    The stop's views saw the drive's direction at some pan, often near an image edge; the view
+    centred on it sees the whole band (lab seed 1 drove into the bench's face, its colours plain
+    in the view along the drive, at the edge of the stop's views).
+    """
+    polar = polar_from_mask(mask, calib, head, camera_height_m, params.horizon)
+    sight = (calib, head.tilt_rad, camera_height_m)
+    half = params.explore.robot_radius_m + params.explore.clearance_m
+    return free_distance_m(polar, 0.0, half, seen_range_m(*sight), near_range_m(*sight))
 
 
 __all__ = ["CheckResult", "DriveCheck", "check_drive"]

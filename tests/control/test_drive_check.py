@@ -59,6 +59,21 @@ def test_the_check_stops_a_drive_short_of_an_obstacle_the_colours_miss(tiles: Fl
     assert result.free_m <= gap
 
 
+def test_the_crept_views_colours_stop_a_drive_the_parallax_misses(tiles: FloorModel) -> None:
+    # lab seed 1 grazed the bench's north face at 30 deg: plain in the colours of the view along the
+    # drive, at the edge of the stop's views, and too flat-on for the parallax to find
+    start = Pose2D(7.91, 3.73, math.radians(-150.0))
+    params = Params()
+    blind = dataclasses.replace(params, explore=dataclasses.replace(params.explore, check_colours=False))
+    robot = SimRobot(load_world("lab"), start=start, seed=0)
+    missed = check_drive(robot, tiles, blind, robot.camera_height_m, 0.5, 0.1)
+    gap = _true_gap_m(robot)
+    assert missed.free_m > gap  # the premise: parallax alone lets the drive bump
+    robot = SimRobot(load_world("lab"), start=start, seed=0)
+    result = check_drive(robot, tiles, params, robot.camera_height_m, 0.5, 0.1)
+    assert not result.bumped and result.free_m <= gap
+
+
 def test_open_floor_leaves_the_drive_as_it_was(tiles: FloorModel) -> None:
     params = Params()
     robot = SimRobot(load_world("lab"), start=Pose2D(5.5, 2.0, 0.0), seed=0)
