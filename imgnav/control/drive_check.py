@@ -40,7 +40,7 @@ DriveCheck = Callable[[float, float], CheckResult]  # (drive metres, creep metre
 
 
 def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_height_m: float, distance_m: float,
-                creep_m: float) -> CheckResult:  # fmt: skip
+                creep_m: float, colours: bool = False) -> CheckResult:  # fmt: skip
     """Look along the heading, creep ``creep_m``, look again: how far the rest of a ``distance_m`` drive is free.
 
     Args:
@@ -50,11 +50,12 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
         camera_height_m: h, metres.
         distance_m: the whole drive, metres, creep included.
         creep_m: the check's baseline, metres.
+        colours: the crept view's floor colours bound the drive too (:func:`_colour_free_m`).
 
     Returns:
         The rest of the drive, ``distance_m`` less the creep, cut short by an obstacle's nearest point
-        less the robot's radius and clearance, and (``explore.check_colours``, with a model) by where
-        the crept view's floor colours end in the drive's band.
+        less the robot's radius and clearance, and (``colours``, with a model) by where the crept
+        view's floor colours end in the drive's band.
     """
     cap, e = params.capture, params.explore
     head = HeadAngles(0.0, cap.floor_tilt_rad)
@@ -71,7 +72,7 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
     half = e.robot_radius_m + e.clearance_m
     point = obstacle_point(evidence, calib, head, camera_height_m, 0.0, half, rest + half, params.parallax)
     free = rest if point is None else min(rest, point[0] - half)
-    if model is not None and e.check_colours:
+    if model is not None and colours:
         free = min(free, _colour_free_m(mask, calib, head, camera_height_m, params) - half)
     return CheckResult(free, creep_m, False, (before, now))
 
@@ -82,7 +83,9 @@ def _colour_free_m(mask: NDArray[np.bool_], calib: CameraCalibration, head: Head
 
     The stop's views saw the drive's direction at some pan, often near an image edge; the view
     centred on it sees the whole band (lab seed 1 drove into the bench's face, its colours plain
-    in the view along the drive, at the edge of the stop's views).
+    in the view along the drive, at the edge of the stop's views). For a step into the unknown
+    (a frontier), not a route's leg: a leg was driven before, and the adapting colour model may
+    have forgotten a floor it crossed (the lab's carpet), blocking legs that are free.
     """
     polar = polar_from_mask(mask, calib, head, camera_height_m, params.horizon)
     sight = (calib, head.tilt_rad, camera_height_m)

@@ -64,13 +64,12 @@ def test_the_crept_views_colours_stop_a_drive_the_parallax_misses(tiles: FloorMo
     # drive, at the edge of the stop's views, and too flat-on for the parallax to find
     start = Pose2D(7.91, 3.73, math.radians(-150.0))
     params = Params()
-    blind = dataclasses.replace(params, explore=dataclasses.replace(params.explore, check_colours=False))
     robot = SimRobot(load_world("lab"), start=start, seed=0)
-    missed = check_drive(robot, tiles, blind, robot.camera_height_m, 0.5, 0.1)
+    missed = check_drive(robot, tiles, params, robot.camera_height_m, 0.5, 0.1)
     gap = _true_gap_m(robot)
     assert missed.free_m > gap  # the premise: parallax alone lets the drive bump
     robot = SimRobot(load_world("lab"), start=start, seed=0)
-    result = check_drive(robot, tiles, params, robot.camera_height_m, 0.5, 0.1)
+    result = check_drive(robot, tiles, params, robot.camera_height_m, 0.5, 0.1, colours=True)
     assert not result.bumped and result.free_m <= gap
 
 
