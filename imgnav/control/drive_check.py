@@ -43,6 +43,11 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
                 creep_m: float, colours: bool = False) -> CheckResult:  # fmt: skip
     """Look along the heading, creep ``creep_m``, look again: how far the rest of a ``distance_m`` drive is free.
 
+    The looks are a floor view (``capture.floor_tilt_rad``) and, with ``explore.check_near_tilt_rad``,
+    a steeper one: the floor view's nearest floor lies about 0.34 m ahead, inside which a bookcase's
+    corner beside the body shows only as books, of the floor's colours; the steep pair sees from
+    0.08 m. A steep view with no texture in the band is no evidence (a plain floor looks so too).
+
     Args:
         robot: the robot, turned to the drive's heading.
         model: the carried floor model (None: every pixel is taken for floor by colour).
@@ -58,23 +63,28 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
         view's floor colours end in the drive's band.
     """
     cap, e = params.capture, params.explore
-    head = HeadAngles(0.0, cap.floor_tilt_rad)
-    before, start = robot.capture(0.0, cap.floor_tilt_rad), robot.odometry()
+    tilts = (cap.floor_tilt_rad, e.check_near_tilt_rad) if e.check_near_tilt_rad > 0.0 else (cap.floor_tilt_rad,)
+    before, start = [robot.capture(0.0, tilt) for tilt in tilts], robot.odometry()
     if robot.move(creep_m).bumped:
-        return CheckResult(0.0, creep_m, True, (before,))
-    now, crept = robot.capture(0.0, cap.floor_tilt_rad), robot.odometry()
-    calib = now.calibration or robot.calibration
+        return CheckResult(0.0, creep_m, True, tuple(before))
+    now, crept = [robot.capture(0.0, tilt) for tilt in tilts], robot.odometry()
     rest = distance_m - math.hypot(crept.x_m - start.x_m, crept.y_m - start.y_m)
-    mask = np.ones(now.image.shape[:2], dtype=bool) if model is None else segment_floor(now.image, model,
-                                                                                        params.floor).mask  # fmt: skip
-    evidence = ground_evidence(now.image, before.image, calib, head, head, crept.relative_to(start), camera_height_m,
-                               mask, params.parallax)  # fmt: skip
     half = e.robot_radius_m + e.clearance_m
-    point = obstacle_point(evidence, calib, head, camera_height_m, 0.0, half, rest + half, params.parallax)
-    free = rest if point is None else min(rest, point[0] - half)
-    if model is not None and colours:
-        free = min(free, _colour_free_m(mask, calib, head, camera_height_m, params) - half)
-    return CheckResult(free, creep_m, False, (before, now))
+    free = rest
+    for k, (seen, earlier) in enumerate(zip(now, before, strict=True)):
+        head, calib = HeadAngles(0.0, tilts[k]), seen.calibration or robot.calibration
+        mask = np.ones(seen.image.shape[:2], dtype=bool)
+        if model is not None:
+            mask = segment_floor(seen.image, model, params.floor).mask
+        evidence = ground_evidence(seen.image, earlier.image, calib, head, head, crept.relative_to(start),
+                                   camera_height_m, mask, params.parallax)  # fmt: skip
+        point = obstacle_point(evidence, calib, head, camera_height_m, 0.0, half, rest + half, params.parallax,
+                               bare_blocks=k == 0)  # fmt: skip
+        if point is not None:
+            free = min(free, point[0] - half)
+        if k == 0 and model is not None and colours:
+            free = min(free, _colour_free_m(mask, calib, head, camera_height_m, params) - half)
+    return CheckResult(free, creep_m, False, (*before, *now))
 
 
 def _colour_free_m(mask: NDArray[np.bool_], calib: CameraCalibration, head: HeadAngles, camera_height_m: float,

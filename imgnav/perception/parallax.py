@@ -220,8 +220,8 @@ def new_floor_region(floor_mask: Mask, evidence: GroundEvidence, params: Paralla
 
 
 def obstacle_point(evidence: GroundEvidence, calib: CameraCalibration, head: HeadAngles, camera_height_m: float,
-                   bearing_rad: float, half_width_m: float, reach_m: float,
-                   params: ParallaxParams) -> tuple[float, float] | None:  # fmt: skip
+                   bearing_rad: float, half_width_m: float, reach_m: float, params: ParallaxParams,
+                   bare_blocks: bool = True) -> tuple[float, float] | None:  # fmt: skip
     """The nearest obstacle the parallax shows in a drive's band, whatever the colours say, or None.
 
     The band: robot-frame floor points ahead along ``bearing_rad``, at most ``half_width_m`` to either
@@ -233,7 +233,8 @@ def obstacle_point(evidence: GroundEvidence, calib: CameraCalibration, head: Hea
     floor beyond the obstacle: each pixel's point is taken ``obstacle_height_m`` high, at (h - z) / h of
     its floor range (higher points lie nearer still, and only low ones matter to the band anyway).
     A band with fewer than ``obstacle_min_textured_px`` pixels of any texture cannot be judged (a plain wall
-    close up fills the view, its foot below the image): it is blocked at the robot, (0, 0).
+    close up fills the view, its foot below the image): it is blocked at the robot, (0, 0), unless
+    not ``bare_blocks`` (a steep view of a plain floor is as bare; a level view shows the wall's foot).
 
     Returns:
         (x, y) robot frame, metres, of the nearest such point along the bearing; None when there is none.
@@ -251,7 +252,7 @@ def obstacle_point(evidence: GroundEvidence, calib: CameraCalibration, head: Hea
     on_cols = cv2.filter2D(evidence.on.astype(np.float32), -1, kernel, borderType=cv2.BORDER_CONSTANT)
     off_cols = cv2.filter2D(evidence.off.astype(np.float32), -1, kernel, borderType=cv2.BORDER_CONSTANT)
     hidden = np.cumsum(on_cols, axis=0) <= params.obstacle_beyond_on_ratio * np.cumsum(off_cols, axis=0)
-    if int((evidence.busy & band).sum()) < params.obstacle_min_textured_px:
+    if bare_blocks and int((evidence.busy & band).sum()) < params.obstacle_min_textured_px:
         return 0.0, 0.0  # too bare to judge (a plain wall filling the view): blocked at the robot
     off = evidence.off & band & hidden
     cell = params.cell_px
