@@ -40,13 +40,14 @@ DriveCheck = Callable[[float, float], CheckResult]  # (drive metres, creep metre
 
 
 def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_height_m: float, distance_m: float,
-                creep_m: float, colours: bool = False) -> CheckResult:  # fmt: skip
+                creep_m: float, unknown: bool = False) -> CheckResult:  # fmt: skip
     """Look along the heading, creep ``creep_m``, look again: how far the rest of a ``distance_m`` drive is free.
 
-    The looks are a floor view (``capture.floor_tilt_rad``) and, with ``explore.check_near_tilt_rad``,
-    a steeper one: the floor view's nearest floor lies about 0.34 m ahead, inside which a bookcase's
-    corner beside the body shows only as books, of the floor's colours; the steep pair sees from
-    0.08 m. A steep view with no texture in the band is no evidence (a plain floor looks so too).
+    The looks are a floor view (``capture.floor_tilt_rad``) and, on a step into the unknown with
+    ``explore.check_near_tilt_rad``, a steeper one: the floor view's nearest floor lies about 0.34 m
+    ahead, inside which a bookcase's corner beside the body shows only as books, of the floor's
+    colours; the steep pair sees from 0.08 m. A steep view with no texture in the band is no
+    evidence (a plain floor looks so too).
 
     Args:
         robot: the robot, turned to the drive's heading.
@@ -55,15 +56,17 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
         camera_height_m: h, metres.
         distance_m: the whole drive, metres, creep included.
         creep_m: the check's baseline, metres.
-        colours: the crept view's floor colours bound the drive too (:func:`_colour_free_m`).
+        unknown: a step into the unknown (a frontier step), not a route's leg driven before: the crept
+            view's floor colours bound the drive too (:func:`_colour_free_m`), and the steep pair looks.
 
     Returns:
         The rest of the drive, ``distance_m`` less the creep, cut short by an obstacle's nearest point
-        less the robot's radius and clearance, and (``colours``, with a model) by where the crept
+        less the robot's radius and clearance, and (``unknown``, with a model) by where the crept
         view's floor colours end in the drive's band.
     """
     cap, e = params.capture, params.explore
-    tilts = (cap.floor_tilt_rad, e.check_near_tilt_rad) if e.check_near_tilt_rad > 0.0 else (cap.floor_tilt_rad,)
+    steep = unknown and e.check_near_tilt_rad > 0.0
+    tilts = (cap.floor_tilt_rad, e.check_near_tilt_rad) if steep else (cap.floor_tilt_rad,)
     before, start = [robot.capture(0.0, tilt) for tilt in tilts], robot.odometry()
     if robot.move(creep_m).bumped:
         return CheckResult(0.0, creep_m, True, tuple(before))
@@ -82,7 +85,7 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
                                bare_blocks=k == 0)  # fmt: skip
         if point is not None:
             free = min(free, point[0] - half)
-        if k == 0 and model is not None and colours:
+        if k == 0 and model is not None and unknown:
             free = min(free, _colour_free_m(mask, calib, head, camera_height_m, params) - half)
     return CheckResult(free, creep_m, False, (*before, *now))
 

@@ -195,7 +195,7 @@ class ExploreRun:
 
     def check(self, distance_m: float, creep_m: float) -> CheckResult:
         """:func:`check_drive` with the run's floor model; a bump while creeping is a collision like any."""
-        result = self.look(distance_m, creep_m, self.params.explore.check_colours)
+        result = self.look(distance_m, creep_m, unknown=True)
         self.odometry_m += result.crept_m
         if result.bumped:
             self.bumped(self.robot.odometry(), 1.0)
@@ -213,10 +213,10 @@ class ExploreRun:
             return CheckResult(max(felt, 0.0), 0.0, False)
         return self.look(distance_m, creep_m)
 
-    def look(self, distance_m: float, creep_m: float, colours: bool = False) -> CheckResult:
+    def look(self, distance_m: float, creep_m: float, unknown: bool = False) -> CheckResult:
         """:func:`check_drive` with the run's floor model, its views kept for the stop's record."""
         result = check_drive(self.robot, self.model, self.params, self.camera_height_m, distance_m, creep_m,
-                             colours)  # fmt: skip
+                             unknown)  # fmt: skip
         self.looks.extend(result.views)
         return result
 

@@ -53,7 +53,7 @@ def test_the_check_stops_a_drive_short_of_an_obstacle_the_colours_miss(tiles: Fl
     params = Params()
     robot = SimRobot(load_world("lab"), start=Pose2D(x, y, math.radians(yaw)), seed=0)
     result = check_drive(robot, tiles, params, robot.camera_height_m, 0.5, 0.1)
-    assert not result.bumped and len(result.views) == 4
+    assert not result.bumped and len(result.views) == 2
     gap = _true_gap_m(robot)  # from where the creep ended
     assert gap < 0.4  # the premise: the rest of a 0.5 m drive would bump
     assert result.free_m <= gap
@@ -69,7 +69,7 @@ def test_the_crept_views_colours_stop_a_drive_the_parallax_misses(tiles: FloorMo
     gap = _true_gap_m(robot)
     assert missed.free_m > gap  # the premise: parallax alone lets the drive bump
     robot = SimRobot(load_world("lab"), start=start, seed=0)
-    result = check_drive(robot, tiles, params, robot.camera_height_m, 0.5, 0.1, colours=True)
+    result = check_drive(robot, tiles, params, robot.camera_height_m, 0.5, 0.1, unknown=True)
     assert not result.bumped and result.free_m <= gap
 
 
@@ -80,11 +80,11 @@ def test_the_steep_pair_stops_a_drive_at_a_corner_too_near_for_the_floor_views(t
     params = Params()
     level = dataclasses.replace(params, explore=dataclasses.replace(params.explore, check_near_tilt_rad=0.0))
     robot = SimRobot(load_world("lab"), start=start, seed=0)
-    missed = check_drive(robot, tiles, level, robot.camera_height_m, 0.5, 0.1, colours=True)
+    missed = check_drive(robot, tiles, level, robot.camera_height_m, 0.5, 0.1, unknown=True)
     gap = _true_gap_m(robot)
     assert not missed.bumped and missed.free_m > gap  # the premise: the floor views alone let it bump
     robot = SimRobot(load_world("lab"), start=start, seed=0)
-    result = check_drive(robot, tiles, params, robot.camera_height_m, 0.5, 0.1)
+    result = check_drive(robot, tiles, params, robot.camera_height_m, 0.5, 0.1, unknown=True)
     assert not result.bumped and result.free_m <= gap and len(result.views) == 4
 
 
@@ -100,7 +100,7 @@ def test_a_bump_while_creeping_is_reported() -> None:
     params = Params()
     robot = SimRobot(load_world("lab"), start=Pose2D(3.575, 2.4, 0.0), seed=0)  # 0.05 m from the pillar's face
     result = check_drive(robot, None, params, robot.camera_height_m, 0.5, 0.1)
-    assert result.bumped and result.free_m == 0.0 and len(result.views) == 2
+    assert result.bumped and result.free_m == 0.0 and len(result.views) == 1
 
 
 def _mapped(stops: int = 3):
