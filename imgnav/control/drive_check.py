@@ -11,8 +11,8 @@ it is seen near and far; the pair is a pure forward motion, the best case for th
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -36,7 +36,11 @@ class CheckResult:
     views: tuple[Frame, ...] = ()  # the floor views it took (before the creep, and after it unless it bumped)
 
 
-DriveCheck = Callable[[float, float], CheckResult]  # (drive metres, creep metres) -> result; moves the robot
+class DriveCheck(Protocol):
+    """A drive's check as a route's follower calls it: (drive metres, creep metres; ``unknown``: the move
+    leaves the driven leg, a side-step) -> the result; it moves the robot (the creep)."""
+
+    def __call__(self, distance_m: float, creep_m: float, unknown: bool = False) -> CheckResult: ...
 
 
 def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_height_m: float, distance_m: float,

@@ -182,7 +182,7 @@ def _detour(robot: Robot, check: DriveCheck, params: Params) -> tuple[float, boo
     for turn in _DETOUR_TURNS_RAD:
         robot.turn(turn - turned)
         turned = turn
-        seen = check(_DETOUR_M + creep, creep)
+        seen = check(_DETOUR_M + creep, creep, unknown=True)  # off the leg: a step into the unknown
         driven += seen.crept_m
         if seen.bumped:
             robot.move(-params.explore.back_off_m)

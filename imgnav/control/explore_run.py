@@ -201,7 +201,7 @@ class ExploreRun:
             self.bumped(self.robot.odometry(), 1.0)
         return result
 
-    def route_check(self, distance_m: float, creep_m: float) -> CheckResult:
+    def route_check(self, distance_m: float, creep_m: float, unknown: bool = False) -> CheckResult:
         """:func:`check_drive` for a route's follower (which books the distance and any bump itself).
 
         A bump felt before within the drive's band stops it short without creeping: the drift has brought
@@ -211,7 +211,7 @@ class ExploreRun:
         felt = contact_distance_m(self.contacts, self.robot.odometry(), 0.0, half) - half
         if felt < distance_m:
             return CheckResult(max(felt, 0.0), 0.0, False)
-        return self.look(distance_m, creep_m)
+        return self.look(distance_m, creep_m, unknown)
 
     def look(self, distance_m: float, creep_m: float, unknown: bool = False) -> CheckResult:
         """:func:`check_drive` with the run's floor model, its views kept for the stop's record."""

@@ -115,7 +115,7 @@ def test_a_route_leg_found_blocked_every_way_ends_the_route_there() -> None:
     robot, params, result = _mapped()
     calls: list[tuple[float, float]] = []
 
-    def blocked(distance_m: float, creep_m: float) -> CheckResult:
+    def blocked(distance_m: float, creep_m: float, unknown: bool = False) -> CheckResult:
         calls.append((distance_m, creep_m))
         robot.move(creep_m)
         return CheckResult(0.05, creep_m, False)
@@ -129,7 +129,7 @@ def test_a_blocked_leg_is_side_stepped_and_the_route_goes_on() -> None:
     robot, params, result = _mapped()
     calls: list[float] = []
 
-    def first_blocked(distance_m: float, creep_m: float) -> CheckResult:
+    def first_blocked(distance_m: float, creep_m: float, unknown: bool = False) -> CheckResult:
         calls.append(distance_m)
         robot.move(creep_m)
         free = 0.05 if len(calls) == 1 else distance_m  # the leg's first look is blocked, the rest free
