@@ -76,10 +76,9 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
     before, start = [robot.capture(0.0, tilt) for tilt in tilts], robot.odometry()
     half = e.robot_radius_m + e.clearance_m
     if steep and model is not None:  # the steep view's colours show the creep itself would touch: do not creep
-        # (the body's front, not its clearance: the steep view sees only 0.56 m ahead)
         near, steep_head = segment_floor(before[1].image, model, params.floor).mask, HeadAngles(0.0, tilts[-1])
         calib = before[1].calibration or robot.calibration
-        if (ahead := _colour_free_m(near, calib, steep_head, camera_height_m, params) - e.robot_radius_m) < creep_m:
+        if (ahead := _colour_free_m(near, calib, steep_head, camera_height_m, params) - half) < creep_m:
             return CheckResult(max(ahead, 0.0), 0.0, False, tuple(before))
     if robot.move(creep_m).bumped:
         return CheckResult(0.0, creep_m, True, tuple(before))
