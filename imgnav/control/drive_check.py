@@ -10,7 +10,6 @@ it is seen near and far; the pair is a pure forward motion, the best case for th
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Protocol
@@ -110,18 +109,11 @@ def _colour_free_m(mask: NDArray[np.bool_], calib: CameraCalibration, head: Head
     in the view along the drive, at the edge of the stop's views). For a step into the unknown
     (a frontier), not a route's leg: a leg was driven before, and the adapting colour model may
     have forgotten a floor it crossed (the lab's carpet), blocking legs that are free.
-    A steep view's nearest floor lies under the body (an obstacle cannot): its boundaries nearer than
-    the body's radius, and columns not floor from the bottom row, are the colours' mistakes, not seen.
     """
     polar = polar_from_mask(mask, calib, head, camera_height_m, params.horizon)
     sight = (calib, head.tilt_rad, camera_height_m)
-    e = params.explore
-    near = near_range_m(*sight)
-    if near < e.robot_radius_m:
-        ranges = polar.ranges_m.astype(np.float32)
-        ranges[ranges < e.robot_radius_m] = np.nan
-        polar, near = dataclasses.replace(polar, ranges_m=ranges), 0.0
-    return free_distance_m(polar, 0.0, e.robot_radius_m + e.clearance_m, seen_range_m(*sight), near)
+    half = params.explore.robot_radius_m + params.explore.clearance_m
+    return free_distance_m(polar, 0.0, half, seen_range_m(*sight), near_range_m(*sight))
 
 
 __all__ = ["CheckResult", "DriveCheck", "check_drive"]

@@ -85,7 +85,7 @@ def test_the_steep_pair_stops_a_drive_at_a_corner_too_near_for_the_floor_views(t
     assert not missed.bumped and missed.free_m > gap  # the premise: the floor views alone let it bump
     robot = SimRobot(load_world("lab"), start=start, seed=0)
     result = check_drive(robot, tiles, params, robot.camera_height_m, 0.5, 0.1, unknown=True)
-    assert not result.bumped and result.free_m <= gap  # (here the steep view shows it before the creep)
+    assert not result.bumped and result.free_m <= gap and len(result.views) == 4
 
 
 def test_open_floor_leaves_the_drive_as_it_was(tiles: FloorModel) -> None:
