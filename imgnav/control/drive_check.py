@@ -31,7 +31,7 @@ class CheckResult:
     """What a check found: how far the drive may go on from where the creep ended, and the creep."""
 
     free_m: float  # metres the rest of the drive may go (the caller keeps the robot's clearance out of it)
-    crept_m: float  # metres crept (already driven; 0 when even the creep was not free)
+    crept_m: float  # metres crept (already driven)
     bumped: bool  # the creep itself bumped (free_m is 0; the robot has not backed off)
     views: tuple[Frame, ...] = ()  # the floor views it took (before the creep, and after it unless it bumped)
 
@@ -51,8 +51,7 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
     ``explore.check_near_tilt_rad``, a steeper one: the floor view's nearest floor lies about 0.34 m
     ahead, inside which a bookcase's corner beside the body shows only as books, of the floor's
     colours; the steep pair sees from 0.08 m. A steep view with no texture in the band is no
-    evidence (a plain floor looks so too). When the steep view's colours end the band short of the
-    creep itself (a route left the robot a few centimetres from a wall), it does not creep.
+    evidence (a plain floor looks so too).
 
     Args:
         robot: the robot, turned to the drive's heading.
@@ -73,16 +72,11 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
     steep = unknown and e.check_near_tilt_rad > 0.0
     tilts = (cap.floor_tilt_rad, e.check_near_tilt_rad) if steep else (cap.floor_tilt_rad,)
     before, start = [robot.capture(0.0, tilt) for tilt in tilts], robot.odometry()
-    half = e.robot_radius_m + e.clearance_m
-    if steep and model is not None:  # the steep view's colours show the creep itself would touch: do not creep
-        near, steep_head = segment_floor(before[1].image, model, params.floor).mask, HeadAngles(0.0, tilts[-1])
-        calib = before[1].calibration or robot.calibration
-        if (ahead := _colour_free_m(near, calib, steep_head, camera_height_m, params) - half) < creep_m:
-            return CheckResult(max(ahead, 0.0), 0.0, False, tuple(before))
     if robot.move(creep_m).bumped:
         return CheckResult(0.0, creep_m, True, tuple(before))
     now, crept = [robot.capture(0.0, tilt) for tilt in tilts], robot.odometry()
     rest = distance_m - math.hypot(crept.x_m - start.x_m, crept.y_m - start.y_m)
+    half = e.robot_radius_m + e.clearance_m
     free = rest
     for k, (seen, earlier) in enumerate(zip(now, before, strict=True)):
         head, calib = HeadAngles(0.0, tilts[k]), seen.calibration or robot.calibration

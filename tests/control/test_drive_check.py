@@ -103,17 +103,6 @@ def test_a_bump_while_creeping_is_reported() -> None:
     assert result.bumped and result.free_m == 0.0 and len(result.views) == 1
 
 
-def test_a_step_whose_creep_would_touch_is_not_crept(tiles: FloorModel) -> None:
-    # a route had left the robot centimetres from a wall (corridor-t seed 1); a level floor view sees
-    # nothing nearer than 0.34 m, the steep view's colours show the wall
-    start = Pose2D(10.38, 3.0, 0.0)  # 0.05 m from the east bookcase
-    robot = SimRobot(load_world("lab"), start=start, seed=0)
-    assert _true_gap_m(robot) < 0.1  # the premise: the creep would bump
-    result = check_drive(robot, tiles, Params(), robot.camera_height_m, 0.5, 0.1, unknown=True)
-    assert not result.bumped and result.crept_m == 0.0 and result.free_m < 0.1
-    assert robot.true_pose == start and len(result.views) == 2
-
-
 def _mapped(stops: int = 3):
     params = dataclasses.replace(Params(), explore=dataclasses.replace(Params().explore, max_stops=stops))
     robot = SimRobot(load_world("lab"), seed=0)
