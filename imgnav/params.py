@@ -264,8 +264,9 @@ class ExploreParams:
     open_view_frontiers: bool = True  # frontiers also along open views inside split intervals (detect_frontiers)
     check_drive: bool = True  # a drive creeps check_creep_m, looks again, and the two views' parallax finds obstacles
     check_creep_m: float = 0.10  # ...the check's baseline (half the drive when that is shorter)
-    check_near_tilt_rad: float = math.radians(55.0)  # ...on a frontier step a second pair of views this steep sees
-    # the body's own band (floor from 0.08 m; the floor tilt's start 0.34 m ahead: lab seed 1's bookcase corner); 0: off
+    check_near_tilt_rad: float = math.radians(55.0)  # ...on a step into the unknown (a frontier step, a route's
+    # side-step) a second pair of views this steep sees the body's own band (floor from 0.08 m; the floor tilt's
+    # views start 0.34 m ahead: lab seed 1's bookcase corner); 0: off
     locate_legs: bool = True  # an odometry route's leg starts with one P3P look at its end node ([S08] II-D)
     anchor_arrivals: bool = True  # a route arriving at a node puts the pose there (imgnav.control.anchor)
     visual_heading: bool = False  # after a drive, the essential matrix's turn between the stops replaces the wheels'

@@ -60,7 +60,7 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
         camera_height_m: h, metres.
         distance_m: the whole drive, metres, creep included.
         creep_m: the check's baseline, metres.
-        unknown: a step into the unknown (a frontier step), not a route's leg driven before: the crept
+        unknown: a step into the unknown (a frontier step, a route's side-step), not a leg driven before: the crept
             view's floor colours bound the drive too (:func:`_colour_free_m`), and the steep pair looks.
 
     Returns:
@@ -101,7 +101,7 @@ def _colour_free_m(mask: NDArray[np.bool_], calib: CameraCalibration, head: Head
     The stop's views saw the drive's direction at some pan, often near an image edge; the view
     centred on it sees the whole band (lab seed 1 drove into the bench's face, its colours plain
     in the view along the drive, at the edge of the stop's views). For a step into the unknown
-    (a frontier), not a route's leg: a leg was driven before, and the adapting colour model may
+    only, not a route's leg: a leg was driven before, and the adapting colour model may
     have forgotten a floor it crossed (the lab's carpet), blocking legs that are free.
     """
     polar = polar_from_mask(mask, calib, head, camera_height_m, params.horizon)
