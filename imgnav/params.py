@@ -255,8 +255,7 @@ class ExploreParams:
     clearance_m: float = 0.10  # kept beyond the radius from the measured range d(theta) along a drive
     reached_radius_m: float = 0.40  # a frontier whose target has a node this near is explored
     seen_beyond_m: float = 0.50  # ...or whose target a later view sees free at least this far beyond it
-    seen_beyond_open_m: float = 0.50  # ...this far when that view is free as far as it sees (no boundary beyond);
-    # 1.0 explores corridor-t seed 1's cross corridor (52% -> 99.5%) but cost a bump in corridor-t, seeds 0 and 1
+    seen_beyond_open_m: float = 0.50  # ...this far when that view is free as far as it sees (no boundary beyond)
     min_move_m: float = 0.10  # a drive towards a frontier shorter than this: the frontier is blocked
     back_off_m: float = 0.10  # after a bump, reverse this far
     route_weights: str = "s08"  # [S08] II-D: backtrack over the travel-time weights
