@@ -121,8 +121,9 @@ def test_drive_explore_records_a_session_and_writes_a_map(served: tuple[str, str
     assert "3 stops" in r.stdout
     session = open_session(record)
     frames = list(session.frames())
-    # 3 floor views a stop (7 all round at the first), 8 panorama views, 2 floor views checking each drive
-    assert len(frames) == (7 + 8) + 2 * (3 + 8) + 2 * 2
+    # 3 floor views a stop (7 all round at the first), 8 panorama views, 4 floor views checking each
+    # frontier step (a level and a steep pair)
+    assert len(frames) == (7 + 8) + 2 * (3 + 8) + 2 * 4
     assert all(f.calibration is not None and f.head is not None and f.odom is not None for f in frames)
     graph = load_map(map_file)
     assert len(graph.nodes) == 3 and len(graph.edges) >= 2

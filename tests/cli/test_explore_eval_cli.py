@@ -25,8 +25,8 @@ def recorded(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, 
 def test_eval_explore_run_gives_the_coverage_the_simulated_run_reported(recorded: tuple[Path, dict[str, object]]
                                                                          ) -> None:  # fmt: skip
     folder, report = recorded
-    # first stop all round; each of the 2 drives is checked by 2 floor views (imgnav.control.drive_check)
-    assert report["record"] == "RUN.mcap" and report["frames_recorded"] == 7 + 8 + 2 * (3 + 8) + 2 * 2
+    # first stop all round; each of the 2 drives is checked by 4 floor views (imgnav.control.drive_check)
+    assert report["record"] == "RUN.mcap" and report["frames_recorded"] == 7 + 8 + 2 * (3 + 8) + 2 * 4
     result = imgnav("eval", "explore", "RUN.mcap", "--world", "lab", "--json", cwd=folder)
     assert result.returncode == 0, result.stderr
     (run,) = json.loads(result.stdout)["runs"]
@@ -34,7 +34,7 @@ def test_eval_explore_run_gives_the_coverage_the_simulated_run_reported(recorded
     assert abs(run["coverage_reachable"] - report["coverage_reachable"]) <= 1e-9
     assert report["coverage"] < report["coverage_reachable"] <= 1.0
     assert run["travelled_m"] == pytest.approx(report["travelled_m"], abs=0.05)
-    assert (run["stops"], run["nodes"], run["edges"], run["floor_views"]) == (3, 3, None, 7 + 3 + 3 + 2 * 2)
+    assert (run["stops"], run["nodes"], run["edges"], run["floor_views"]) == (3, 3, None, 7 + 3 + 3 + 2 * 4)
     assert run["collisions"] == report["collisions"] == 0
     assert (run["policy"], run["recorded_world"]) == ("frontier", "lab")
 

@@ -10,8 +10,10 @@ import pytest
 from synthetic import box_world
 
 from imgnav.adapters.world_files import load_world
+from imgnav.control.anchor import AnchoredRobot
 from imgnav.control.explore import ExploreEnd, ExplorePolicy, explore, servo_route
 from imgnav.control.explore_frontier import free_distance_m, near_range_m, range_at, seen_range_m
+from imgnav.control.explore_run import ExploreRun
 from imgnav.control.robot import SimRobot
 from imgnav.errors import ConfigError, InputError
 from imgnav.evaluation.explore import FloorGrid, free_floor_grid, score_exploration, seen_cells
@@ -121,12 +123,17 @@ def test_servo_route_returns_to_the_first_node_by_look_and_move() -> None:
 
 
 def _heading_error_deg(params: Params) -> float:
-    """corridor-t seed 1 (a robot whose wheels turn it right as it drives): the last stop's map heading error."""
+    """corridor-t seed 1 (a robot whose wheels turn it right as it drives): 12 stops 0.5 m apart straight up
+    the stem, made as exploration makes them; the last stop's map heading error, degrees."""
     robot = SimRobot(load_world("corridor-t"), seed=1)
-    result = explore(robot, params, ExplorePolicy.FRONTIER, camera_height_m=robot.camera_height_m)
-    last = result.stops[-1].observation
+    run = ExploreRun(AnchoredRobot(robot), params, robot.camera_height_m)
+    here = run.stop(None)
+    for _ in range(12):
+        run.move(0.5)
+        here = run.stop(here.node)
+    last = here.observation
     truth = last.panorama[0].truth
-    assert truth is not None and result.graph.nodes[-1].odom == last.odom
+    assert truth is not None and truth.pose is not None and run.graph.nodes[-1].odom == last.odom
     return abs(math.degrees(math.remainder(truth.pose.yaw_rad - last.odom.yaw_rad, math.tau)))
 
 
@@ -135,5 +142,5 @@ def test_the_essential_matrix_s_turn_between_stops_keeps_the_heading_the_wheels_
     on = dataclasses.replace(base, explore=dataclasses.replace(base.explore, visual_heading=True))
     off = dataclasses.replace(base, explore=dataclasses.replace(base.explore, visual_heading=False))
     wheels, seen = _heading_error_deg(off), _heading_error_deg(on)
-    assert wheels > 4.0  # 6 m of corridor: the wheels' heading is off by 5 deg...
-    assert seen < 2.5  # ...the stops' essential matrices keep it within about 1 deg
+    assert wheels > 1.5  # 6 m straight up the stem: the wheels' heading is off by 2 deg...
+    assert seen < 0.5  # ...the stops' essential matrices keep it within a fraction of one
