@@ -61,7 +61,7 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
         distance_m: the whole drive, metres, creep included.
         creep_m: the check's baseline, metres.
         unknown: a step into the unknown (a frontier step, a route's side-step), not a leg driven before: the crept
-            view's floor colours bound the drive too (:func:`_colour_free_m`), and the steep pair looks.
+            view's floor colours bound the drive too (:func:`colour_free_m`), and the steep pair looks.
 
     Returns:
         The rest of the drive, ``distance_m`` less the creep, cut short by an obstacle's nearest point
@@ -90,11 +90,11 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
         if point is not None:
             free = min(free, point[0] - half)
         if k == 0 and model is not None and unknown:
-            free = min(free, _colour_free_m(mask, calib, head, camera_height_m, params) - half)
+            free = min(free, colour_free_m(mask, calib, head, camera_height_m, params) - half)
     return CheckResult(free, creep_m, False, (*before, *now))
 
 
-def _colour_free_m(mask: NDArray[np.bool_], calib: CameraCalibration, head: HeadAngles, camera_height_m: float,
+def colour_free_m(mask: NDArray[np.bool_], calib: CameraCalibration, head: HeadAngles, camera_height_m: float,
                    params: Params) -> float:  # fmt: skip
     """How far the drive's band is floor by colour ([S08] II-A, B) in the view straight along it.
 
@@ -110,4 +110,4 @@ def _colour_free_m(mask: NDArray[np.bool_], calib: CameraCalibration, head: Head
     return free_distance_m(polar, 0.0, half, seen_range_m(*sight), near_range_m(*sight))
 
 
-__all__ = ["CheckResult", "DriveCheck", "check_drive"]
+__all__ = ["CheckResult", "DriveCheck", "check_drive", "colour_free_m"]

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from enum import StrEnum
 
 from imgnav.control.anchor import AnchoredRobot, moved
-from imgnav.control.drive_check import CheckResult, check_drive
+from imgnav.control.drive_check import CheckResult, check_drive, colour_free_m
 from imgnav.control.explore_frontier import (
     FrontierBook,
     Point,
@@ -27,7 +27,6 @@ from imgnav.graph.build import SequenceBuilder, Stop
 from imgnav.graph.model import EdgeKind, MapGraph, PoseSource
 from imgnav.params import Params
 from imgnav.perception.floor import FloorModel, segment_floor
-from imgnav.perception.horizon import polar_from_mask
 from imgnav.session import Frame, HeadAngles, Pose2D
 
 
@@ -182,16 +181,14 @@ class ExploreRun:
         The stop's floor views saw the drive's direction at some pan, often near an image edge;
         a view centred on it, segmented with the carried model, catches an obstacle they missed.
         """
-        cap, e = self.params.capture, self.params.explore
-        frame = self.robot.capture(0.0, cap.floor_tilt_rad)
+        tilt = self.params.capture.floor_tilt_rad
+        frame = self.robot.capture(0.0, tilt)
         result = segment_floor(frame.image, self.model, self.params.floor)
         if result.blocked:
             return 0.0
         calib = frame.calibration or self.robot.calibration
-        polar = polar_from_mask(result.mask, calib, HeadAngles(0.0, cap.floor_tilt_rad), self.camera_height_m,
-                                self.params.horizon)  # fmt: skip
-        half = e.robot_radius_m + e.clearance_m
-        return free_distance_m(polar, 0.0, half, self.book.seen_m, self.book.near_m) - half
+        free = colour_free_m(result.mask, calib, HeadAngles(0.0, tilt), self.camera_height_m, self.params)
+        return free - self.book.clearance_m
 
     def check(self, distance_m: float, creep_m: float) -> CheckResult:
         """:func:`check_drive` with the run's floor model; a bump while creeping is a collision like any."""
