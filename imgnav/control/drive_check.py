@@ -17,13 +17,13 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from imgnav.control.explore_frontier import free_distance_m, near_range_m, seen_range_m
+from imgnav.control.explore_frontier import Point, free_distance_m, near_range_m, seen_range_m
 from imgnav.control.robot import Robot
 from imgnav.params import Params
 from imgnav.perception.floor import FloorModel, segment_floor
 from imgnav.perception.horizon import polar_from_mask
 from imgnav.perception.parallax import ground_evidence, obstacle_point
-from imgnav.session import CameraCalibration, Frame, HeadAngles
+from imgnav.session import CameraCalibration, Frame, HeadAngles, Pose2D
 
 
 @dataclass(frozen=True, slots=True)
@@ -34,6 +34,7 @@ class CheckResult:
     crept_m: float  # metres crept (already driven)
     bumped: bool  # the creep itself bumped (free_m is 0; the robot has not backed off)
     views: tuple[Frame, ...] = ()  # the floor views it took (before the creep, and after it unless it bumped)
+    obstacles: tuple[Point, ...] = ()  # the parallax's nearest obstacle points, odometry frame (as the robot reports)
 
 
 class DriveCheck(Protocol):
@@ -66,7 +67,8 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
     Returns:
         The rest of the drive, ``distance_m`` less the creep, cut short by an obstacle's nearest point
         less the robot's radius and clearance, and (``unknown``, with a model) by where the crept
-        view's floor colours end in the drive's band.
+        view's floor colours end in the drive's band; with the obstacle points that cut it, which a
+        later drive keeps clear of (:meth:`imgnav.control.explore_run.ExploreRun.allowed_m`).
     """
     cap, e = params.capture, params.explore
     steep = unknown and e.check_near_tilt_rad > 0.0
@@ -77,7 +79,7 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
     now, crept = [robot.capture(0.0, tilt) for tilt in tilts], robot.odometry()
     rest = distance_m - math.hypot(crept.x_m - start.x_m, crept.y_m - start.y_m)
     half = e.robot_radius_m + e.clearance_m
-    free = rest
+    free, points = rest, list[Point]()
     for k, (seen, earlier) in enumerate(zip(now, before, strict=True)):
         head, calib = HeadAngles(0.0, tilts[k]), seen.calibration or robot.calibration
         mask = np.ones(seen.image.shape[:2], dtype=bool)
@@ -89,9 +91,17 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
                                bare_blocks=k == 0)  # fmt: skip
         if point is not None:
             free = min(free, point[0] - half)
+            if point[0] > 0.0:  # (a band too bare to judge is blocked at the robot: no point to keep)
+                points.append(_in_odometry(crept, point))
         if k == 0 and model is not None and unknown:
             free = min(free, colour_free_m(mask, calib, head, camera_height_m, params) - half)
-    return CheckResult(free, creep_m, False, (*before, *now))
+    return CheckResult(free, creep_m, False, (*before, *now), tuple(points))
+
+
+def _in_odometry(pose: Pose2D, point: tuple[float, float]) -> Point:
+    """A robot-frame point at ``pose`` in the odometry frame."""
+    c, s = math.cos(pose.yaw_rad), math.sin(pose.yaw_rad)
+    return pose.x_m + c * point[0] - s * point[1], pose.y_m + s * point[0] + c * point[1]
 
 
 def colour_free_m(mask: NDArray[np.bool_], calib: CameraCalibration, head: HeadAngles, camera_height_m: float,

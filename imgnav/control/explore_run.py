@@ -85,6 +85,7 @@ class ExploreRun:
         self.odometry_m = 0.0
         self.collisions = 0
         self.contacts: list[Point] = []  # odometry-frame points where the bump sensor fired
+        self.seen: list[tuple[int, Point]] = []  # odometry-frame obstacle points drive checks saw, with len(stops) then
         self.looks: list[Frame] = []  # the drive checks' views since the last stop
 
     @property
@@ -167,13 +168,26 @@ class ExploreRun:
     def allowed_m(self, observation: Observation, bearing_rad: float) -> float:
         """How far a drive along ``bearing_rad`` (the stop's frame) may go: free range less radius and clearance.
 
-        The range is the plot's, cut short by any bump felt earlier in the swept band.
+        The range is the plot's, cut short by any bump felt earlier in the swept band, or any obstacle
+        point a recent drive check saw there (:meth:`obstacles`).
         """
         e = self.params.explore
         half = e.robot_radius_m + e.clearance_m
         free = free_distance_m(observation.polar, bearing_rad, half, self.book.seen_m, self.book.near_m)
-        felt = contact_distance_m(self.contacts, observation.odom, bearing_rad, half)
+        felt = contact_distance_m(self.obstacles(), observation.odom, bearing_rad, half)
         return min(free, felt) - half
+
+    def obstacles(self) -> list[Point]:
+        """What bounds a drive besides the plot: every felt bump, and the obstacle points the drive checks saw
+        since the stop before this one (``explore.seen_obstacle_stops``).
+
+        A check stops its drive radius and clearance short of the point it saw, but the point's range is
+        a parallax estimate: corridor-t's wall lay 0.04 m nearer, and the stop ended 0.06 m from it. The
+        next drive's own check starts with a creep, which there touched the wall. Kept only a short
+        while, since a false point would block free floor for good and drift moves old ones.
+        """
+        recent = len(self.stops) - self.params.explore.seen_obstacle_stops + 1
+        return self.contacts + [point for made, point in self.seen if made >= recent]
 
     def look_ahead(self) -> float:
         """Look straight along the drive (a floor view at pan 0) and return how far it is free.
@@ -202,10 +216,12 @@ class ExploreRun:
         """:func:`check_drive` for a route's follower (which books the distance and any bump itself).
 
         A bump felt before within the drive's band stops it short without creeping: the drift has brought
-        the leg to an obstacle the views missed once already (the follower side-steps it or gives up).
+        the leg to an obstacle the views missed once already (the follower side-steps it or gives up); so
+        does an obstacle point a recent check saw (:meth:`obstacles`). ``unknown``: a side-step off the
+        leg, checked as a frontier step is (:func:`check_drive`).
         """
         half = self.book.clearance_m
-        felt = contact_distance_m(self.contacts, self.robot.odometry(), 0.0, half) - half
+        felt = contact_distance_m(self.obstacles(), self.robot.odometry(), 0.0, half) - half
         if felt < distance_m:
             return CheckResult(max(felt, 0.0), 0.0, False)
         return self.look(distance_m, creep_m, unknown)
@@ -215,6 +231,7 @@ class ExploreRun:
         result = check_drive(self.robot, self.model, self.params, self.camera_height_m, distance_m, creep_m,
                              unknown)  # fmt: skip
         self.looks.extend(result.views)
+        self.seen.extend((len(self.stops), point) for point in result.obstacles)
         return result
 
     def ahead_of(self, pose: Pose2D) -> float:

@@ -157,3 +157,43 @@ def test_a_route_move_towards_a_bump_felt_before_stops_short_without_creeping() 
     assert blocked.crept_m == 0.0 and not blocked.bumped and sim.true_pose == before  # not a millimetre nearer
     half = run.params.explore.robot_radius_m + run.params.explore.clearance_m
     assert blocked.free_m == pytest.approx(0.5 - half, abs=0.01)
+
+
+def _corridor_t_at_the_cross_corridors_wall(seen_obstacle_stops: int) -> tuple[SimRobot, ExploreRun]:
+    """Where corridor-t seed 1 bumped: a route's side-step check left the body 0.03 m from the wall
+    it saw, and the frontier step then chosen, 7 deg off, crept into it."""
+    params = Params()
+    params = dataclasses.replace(params, explore=dataclasses.replace(params.explore,
+                                                                     seen_obstacle_stops=seen_obstacle_stops))  # fmt: skip
+    sim = SimRobot(load_world("corridor-t"), start=Pose2D(3.04, 10.81, math.radians(118.0)), seed=0)
+    run = ExploreRun(AnchoredRobot(sim), params, sim.camera_height_m)
+    seen = run.check(0.5, 0.1)
+    assert not seen.bumped and seen.free_m < 0.0 and seen.obstacles  # the wall, seen after the creep
+    sim.turn(math.radians(7.0))
+    assert _true_gap_m(sim) < 0.1  # the premise: a creep of 0.1 m touches it
+    return sim, run
+
+
+def test_a_drive_towards_an_obstacle_a_check_just_saw_stops_short_without_creeping() -> None:
+    sim, run = _corridor_t_at_the_cross_corridors_wall(seen_obstacle_stops=2)
+    before = sim.true_pose
+    step = run.route_check(0.4, 0.1)
+    assert step.crept_m == 0.0 and not step.bumped and sim.true_pose == before
+    assert sim.collisions == 0
+
+
+def test_without_the_seen_points_the_next_checks_creep_bumps() -> None:
+    sim, run = _corridor_t_at_the_cross_corridors_wall(seen_obstacle_stops=0)
+    step = run.route_check(0.4, 0.1)
+    assert step.bumped and sim.collisions == 1
+
+
+def test_seen_points_bound_the_drives_of_two_stops_then_are_forgotten() -> None:
+    sim = SimRobot(load_world("lab"), start=Pose2D(1.5, 1.5, 0.0), seed=0)
+    run = ExploreRun(AnchoredRobot(sim), Params(), sim.camera_height_m)
+    run.seen.append((0, (2.0, 1.5)))  # seen before the first stop (made on the way to it)
+    assert (2.0, 1.5) in run.obstacles()
+    run.stops.append(None)  # type: ignore[arg-type]  # (the stops' count is all obstacles() reads)
+    assert (2.0, 1.5) in run.obstacles()  # the stop the drive that saw it led to
+    run.stops.append(None)  # type: ignore[arg-type]
+    assert (2.0, 1.5) not in run.obstacles()
