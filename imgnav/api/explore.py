@@ -135,7 +135,7 @@ def explore_sim(request: ExploreRequest) -> ExploreReport:
         record = recorder.close() if recorder is not None else None
     floor = coverage_floor(world, params.explore.robot_radius_m)
     score = score_exploration(result, world, sim.camera_height_m, COVERAGE_TARGET, floor=floor)
-    score = dataclasses.replace(score, collisions=sim.collisions)  # every motion the bump sensor stopped
+    score = dataclasses.replace(score, collisions=sim.collisions, bumps=tuple(sim.bumps))  # every motion it stopped
     output, note = None, ""
     if request.output is not None:
         output, note = _save(result, params, request, request.output)

@@ -77,6 +77,7 @@ class SimRobot:
         self.state: RobotState = spawn(pose, self.params, self.rng)
         self.clock_ns = 1_700_000_000_000_000_000
         self.collisions = 0  # bumps so far
+        self.bumps: list[Pose2D] = []  # where they stopped the body (true poses), for evaluation
         self.frames = 0
 
     @property
@@ -107,7 +108,9 @@ class SimRobot:
     def move(self, distance_m: float) -> Motion:
         self.state = move(self.state, distance_m, self.scene.faces, self.params, self.rng)
         self.clock_ns += round(abs(distance_m) / self.speed_mps * 1e9)
-        self.collisions += int(self.state.bumped)
+        if self.state.bumped:
+            self.collisions += 1
+            self.bumps.append(self.state.pose)
         return Motion(self.state.odom, self.state.bumped)
 
     def turn(self, angle_rad: float) -> Motion:

@@ -212,6 +212,7 @@ class ExploreScore:
         target: the coverage that ``metres_to_target`` refers to.
         seen: (N,) bool, the floor cells seen (of the :class:`CoverageFloor` scored on), for pictures.
         path: the true pose at each stop, in order.
+        bumps: the true poses where the bump sensor stopped a motion (a simulated run's), for pictures.
     """
 
     coverage: float
@@ -224,6 +225,7 @@ class ExploreScore:
     target: float
     seen: NDArray[np.bool_] = field(default_factory=lambda: np.zeros(0, dtype=bool), compare=False, repr=False)
     path: tuple[Pose2D, ...] = field(default=(), compare=False, repr=False)
+    bumps: tuple[Pose2D, ...] = field(default=(), compare=False, repr=False)
 
 
 def score_exploration(result: ExploreResult, world: World, camera_height_m: float, target: float = 0.95,

@@ -2,7 +2,8 @@
 
 Drawn over the world's top view (:func:`imgnav.sim.topdown.draw_map`): every coverage cell seen in
 some floor view is green, a reachable cell never seen red (what the exploration missed), a cell the
-robot's body cannot reach and never saw grey; the true path joins the stops.
+robot's body cannot reach and never saw grey; the true path joins the stops, and a cross marks each
+bump (a simulated run's).
 """
 
 from __future__ import annotations
@@ -11,7 +12,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from imgnav.evaluation.explore import CoverageFloor, ExploreScore
-from imgnav.sim.topdown import CellLayer, MapLayers, draw_map
+from imgnav.sim.topdown import BUMP_BGR, CellLayer, MapLayers, draw_map
 from imgnav.sim.world import World
 
 SEEN_BGR = (80, 190, 60)
@@ -35,9 +36,9 @@ def draw_coverage(world: World, floor: CoverageFloor, score: ExploreScore, px_pe
     colors[seen] = SEEN_BGR
     legend = ((f"seen {score.coverage:.1%}", SEEN_BGR),
               (f"missed (reachable {1.0 - score.coverage_reachable:.1%})", MISSED_BGR),
-              ("out of reach", OUT_OF_REACH_BGR))  # fmt: skip
+              ("out of reach", OUT_OF_REACH_BGR), (f"bumps {len(score.bumps)}", BUMP_BGR))  # fmt: skip
     cells = CellLayer(floor.grid.centres_xy, floor.grid.cell_m, colors)
-    return draw_map(world, MapLayers(truth=score.path, cells=cells, legend=legend), px_per_m)
+    return draw_map(world, MapLayers(truth=score.path, cells=cells, legend=legend, bumps=score.bumps), px_per_m)
 
 
 __all__ = ["MISSED_BGR", "OUT_OF_REACH_BGR", "SEEN_BGR", "draw_coverage"]

@@ -42,6 +42,7 @@ class MapLayers:
         robot: the robot's pose to mark, with ``pan_rad`` and ``hfov_rad`` for its field of view.
         cells: floor cells painted over the floor, under the obstacles and walls.
         legend: extra (label, BGR colour) entries for the legend (what ``cells``' colours mean).
+        bumps: where the bump sensor stopped a motion (true poses), each a black-edged cross.
     """
 
     truth: Sequence[Pose2D] = ()
@@ -51,8 +52,10 @@ class MapLayers:
     hfov_rad: float = math.radians(50.0)
     cells: CellLayer | None = None
     legend: Sequence[tuple[str, tuple[int, int, int]]] = ()
+    bumps: Sequence[Pose2D] = ()
 
 
+BUMP_BGR = (0, 0, 255)
 def _bgr(color: Color, gain: float = 1.0) -> tuple[int, int, int]:
     r, g, b = (min(255, int(255 * c * gain)) for c in color)
     return (b, g, r)
@@ -105,6 +108,8 @@ def draw_map(world: World, layers: MapLayers | None = None, px_per_m: float = 60
     _trajectory(cv, layers.truth, (200, 90, 20))
     if layers.robot is not None:
         _robot(cv, layers.robot, layers.pan_rad, layers.hfov_rad)
+    for bump in layers.bumps:
+        _cross(cv, bump)
     _legend(cv, world, layers)
     return cv.img
 
@@ -124,6 +129,14 @@ def _trajectory(cv: _Canvas, poses: Sequence[Pose2D], color: tuple[int, int, int
         cv2.polylines(cv.img, [pts], False, color, 2, cv2.LINE_AA)
     for p in poses:
         cv2.circle(cv.img, cv.px((p.x_m, p.y_m)), 2, color, -1, cv2.LINE_AA)
+
+
+def _cross(cv: _Canvas, pose: Pose2D) -> None:
+    """A bump: a cross over the body's front edge (radius 0.2 m ahead of the centre)."""
+    x, y = cv.px((pose.x_m + 0.2 * math.cos(pose.yaw_rad), pose.y_m + 0.2 * math.sin(pose.yaw_rad)))
+    for width, color in ((5, (0, 0, 0)), (2, BUMP_BGR)):
+        cv2.line(cv.img, (x - 7, y - 7), (x + 7, y + 7), color, width, cv2.LINE_AA)
+        cv2.line(cv.img, (x - 7, y + 7), (x + 7, y - 7), color, width, cv2.LINE_AA)
 
 
 def _robot(cv: _Canvas, pose: Pose2D, pan_rad: float, hfov_rad: float) -> None:
