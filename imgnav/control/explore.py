@@ -34,7 +34,7 @@ from imgnav.control.robot import Robot
 from imgnav.control.servo_geometry import wrap
 from imgnav.errors import ConfigError, NoRouteError
 from imgnav.graph.model import MapGraph
-from imgnav.graph.plan import Planner
+from imgnav.graph.plan import Planner, Route
 from imgnav.params import Params
 from imgnav.session import Pose2D
 
@@ -83,17 +83,11 @@ def _backtrack(run: ExploreRun, here: ExploreStop, follower: RouteFollower) -> E
     targets = [n for n in run.book.open_nodes() if n != here.node]
     if not targets:
         return None
-    route = None
-    for tries in (MAX_LEG_FAILURES, 2 * MAX_LEG_FAILURES):  # legs failed on twice only when nothing else leads there
-        legs = {k: e for k, e in run.graph.edges.items() if k in run.driven and run.leg_failures.get(k, 0) < tries}
-        try:
-            route = Planner(MapGraph(run.graph.nodes, legs), run.params.explore.route_weights).route(here.node, targets)
-            break
-        except NoRouteError:
-            continue
+    route = _plan(run, here.node, targets)
     if route is None:  # no node an open frontier leads from is reachable over driven legs: give them up
         for f in run.book.frontiers:  # (none leads from here: the frontier step tried them all)
             f.open = False
+        run.stuck = True
         return None
     check = run.route_check if run.params.explore.check_drive else None
     outcome = follower(run.robot, run.graph, route.nodes, run.params, same_place=run.same_place, check=check)
@@ -122,6 +116,18 @@ def _backtrack(run: ExploreRun, here: ExploreStop, follower: RouteFollower) -> E
             if f.open and f.node != route.target and run.book.leads_to(route.target, f):
                 f.blocked_at |= {route.target, arrived.node}
     return arrived
+
+
+def _plan(run: ExploreRun, node: int, targets: list[int]) -> Route | None:
+    """The route over driven legs to the nearest of ``targets``, legs failed on twice only when nothing else
+    leads there; None when none does."""
+    for tries in (MAX_LEG_FAILURES, 2 * MAX_LEG_FAILURES):
+        legs = {k: e for k, e in run.graph.edges.items() if k in run.driven and run.leg_failures.get(k, 0) < tries}
+        try:
+            return Planner(MapGraph(run.graph.nodes, legs), run.params.explore.route_weights).route(node, targets)
+        except NoRouteError:
+            continue
+    return None
 
 
 def _anchor_at(run: ExploreRun, node: int, heading_drift_rad: float | None) -> None:
@@ -204,7 +210,7 @@ def explore(robot: Robot, params: Params | None = None, policy: ExplorePolicy = 
         else:
             here = _random_step(run, here, draws)
     robot.stop()
-    return run.result(ExploreEnd.EXPLORED, chosen)
+    return run.result(ExploreEnd.NO_ROUTE if run.stuck else ExploreEnd.EXPLORED, chosen)
 
 
 __all__ = ["FOLLOWERS", "ExploreEnd", "ExplorePolicy", "ExploreResult", "ExploreStop", "OnStop", "RouteFollower",

@@ -41,6 +41,7 @@ class ExploreEnd(StrEnum):
     """Why a run ended."""
 
     EXPLORED = "explored"  # no open frontier anywhere
+    NO_ROUTE = "no_route"  # frontiers were open, but no driven leg led to them any more (given up)
     MAX_STOPS = "max_stops"
     MAX_DISTANCE = "max_distance"
 
@@ -87,6 +88,7 @@ class ExploreRun:
         self.contacts: list[Point] = []  # odometry-frame points where the bump sensor fired
         self.seen: list[tuple[int, Point]] = []  # odometry-frame obstacle points drive checks saw, with len(stops) then
         self.looks: list[Frame] = []  # the drive checks' views since the last stop
+        self.stuck = False  # it gave up open frontiers no driven leg led to
 
     @property
     def travelled_m(self) -> float:

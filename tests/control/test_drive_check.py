@@ -162,9 +162,8 @@ def test_a_route_move_towards_a_bump_felt_before_stops_short_without_creeping() 
 def _corridor_t_at_the_cross_corridors_wall(seen_obstacle_stops: int) -> tuple[SimRobot, ExploreRun]:
     """Where corridor-t seed 1 bumped: a route's side-step check left the body 0.03 m from the wall
     it saw, and the frontier step then chosen, 7 deg off, crept into it."""
-    params = Params()
-    params = dataclasses.replace(params, explore=dataclasses.replace(params.explore,
-                                                                     seen_obstacle_stops=seen_obstacle_stops))  # fmt: skip
+    explore_params = dataclasses.replace(Params().explore, seen_obstacle_stops=seen_obstacle_stops)
+    params = dataclasses.replace(Params(), explore=explore_params)
     sim = SimRobot(load_world("corridor-t"), start=Pose2D(3.04, 10.81, math.radians(118.0)), seed=0)
     run = ExploreRun(AnchoredRobot(sim), params, sim.camera_height_m)
     seen = run.check(0.5, 0.1)
@@ -197,3 +196,4 @@ def test_seen_points_bound_the_drives_of_two_stops_then_are_forgotten() -> None:
     assert (2.0, 1.5) in run.obstacles()  # the stop the drive that saw it led to
     run.stops.append(None)  # type: ignore[arg-type]
     assert (2.0, 1.5) not in run.obstacles()
+
