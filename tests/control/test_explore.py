@@ -144,3 +144,12 @@ def test_the_essential_matrix_s_turn_between_stops_keeps_the_heading_the_wheels_
     wheels, seen = _heading_error_deg(off), _heading_error_deg(on)
     assert wheels > 1.5  # 6 m straight up the stem: the wheels' heading is off by 2 deg...
     assert seen < 0.5  # ...the stops' essential matrices keep it within a fraction of one
+
+
+def test_a_run_whose_open_frontiers_no_route_reaches_ends_no_route(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr("imgnav.control.explore._plan", lambda run, node, targets: None)  # no leg leads anywhere
+    world = box_world(size_m=3.0)
+    robot = SimRobot(world, start=Pose2D(0.8, 1.5, 0.0), seed=0)
+    result = explore(robot, _params(60), ExplorePolicy.FRONTIER, camera_height_m=robot.camera_height_m)
+    assert result.reason is ExploreEnd.NO_ROUTE  # frontiers were open elsewhere: given up, not explored
+    assert len(result.stops) < 60
