@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 
 from imgnav.control.explore_frontier import Point, free_distance_m, near_range_m, seen_range_m
 from imgnav.control.robot import Robot
+from imgnav.control.servo_geometry import compose
 from imgnav.params import Params
 from imgnav.perception.floor import FloorModel, segment_floor
 from imgnav.perception.horizon import polar_from_mask
@@ -92,16 +93,11 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
         if point is not None:
             free = min(free, point[0] - half)
             if point[0] > 0.0:  # (a band too bare to judge is blocked at the robot: no point to keep)
-                points.append(_in_odometry(crept, point))
+                seen_at = compose(crept, Pose2D(point[0], point[1], 0.0))  # the point in the odometry frame
+                points.append((seen_at.x_m, seen_at.y_m))
         if k == 0 and model is not None and unknown:
             free = min(free, colour_free_m(mask, calib, head, camera_height_m, params) - half)
     return CheckResult(free, creep_m, False, (*before, *now), tuple(points))
-
-
-def _in_odometry(pose: Pose2D, point: tuple[float, float]) -> Point:
-    """A robot-frame point at ``pose`` in the odometry frame."""
-    c, s = math.cos(pose.yaw_rad), math.sin(pose.yaw_rad)
-    return pose.x_m + c * point[0] - s * point[1], pose.y_m + s * point[0] + c * point[1]
 
 
 def colour_free_m(mask: NDArray[np.bool_], calib: CameraCalibration, head: HeadAngles, camera_height_m: float,

@@ -36,9 +36,15 @@ def draw_coverage(world: World, floor: CoverageFloor, score: ExploreScore, px_pe
     colors[seen] = SEEN_BGR
     legend = ((f"seen {score.coverage:.1%}", SEEN_BGR),
               (f"missed (reachable {1.0 - score.coverage_reachable:.1%})", MISSED_BGR),
-              ("out of reach", OUT_OF_REACH_BGR), (f"bumps {len(score.bumps)}", BUMP_BGR))  # fmt: skip
+              ("out of reach", OUT_OF_REACH_BGR), (_bumps_label(score), BUMP_BGR))  # fmt: skip
     cells = CellLayer(floor.grid.centres_xy, floor.grid.cell_m, colors)
     return draw_map(world, MapLayers(truth=score.path, cells=cells, legend=legend, bumps=score.bumps), px_per_m)
+
+
+def _bumps_label(score: ExploreScore) -> str:
+    """A recording's bumps are counted from its commands, not placed: the legend says how many are drawn."""
+    placed = len(score.bumps)
+    return f"bumps {score.collisions}" + ("" if placed == score.collisions else f" ({placed} drawn)")
 
 
 __all__ = ["MISSED_BGR", "OUT_OF_REACH_BGR", "SEEN_BGR", "draw_coverage"]
