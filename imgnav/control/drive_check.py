@@ -49,11 +49,12 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
                 creep_m: float, unknown: bool = False) -> CheckResult:  # fmt: skip
     """Look along the heading, creep ``creep_m``, look again: how far the rest of a ``distance_m`` drive is free.
 
-    The looks are a floor view (``capture.floor_tilt_rad``) and, on a step into the unknown with
-    ``explore.check_near_tilt_rad``, a steeper one: the floor view's nearest floor lies about 0.34 m
-    ahead, inside which a bookcase's corner beside the body shows only as books, of the floor's
-    colours; the steep pair sees from 0.08 m. A steep view with no texture in the band is no
-    evidence (a plain floor looks so too).
+    The looks are a floor view (``capture.floor_tilt_rad``) and, with ``explore.check_near_tilt_rad``,
+    a steeper one (on a step into the unknown; on a route's leg too with
+    ``explore.check_near_on_routes``, since the odometry's drift may bring the leg's line that near a
+    corner): the floor view's nearest floor lies about 0.34 m ahead, inside which a bookcase's corner
+    beside the body shows only as books, of the floor's colours; the steep pair sees from 0.08 m. A
+    steep view with no texture in the band is no evidence (a plain floor looks so too).
 
     Args:
         robot: the robot, turned to the drive's heading.
@@ -63,7 +64,7 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
         distance_m: the whole drive, metres, creep included.
         creep_m: the check's baseline, metres.
         unknown: a step into the unknown (a frontier step, a route's side-step), not a leg driven before: the crept
-            view's floor colours bound the drive too (:func:`colour_free_m`), and the steep pair looks.
+            view's floor colours bound the drive too (:func:`colour_free_m`), and the steep pair always looks.
 
     Returns:
         The rest of the drive, ``distance_m`` less the creep, cut short by an obstacle's nearest point
@@ -72,7 +73,7 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
         later drive keeps clear of (:meth:`imgnav.control.explore_run.ExploreRun.allowed_m`).
     """
     cap, e = params.capture, params.explore
-    steep = unknown and e.check_near_tilt_rad > 0.0
+    steep = (unknown or e.check_near_on_routes) and e.check_near_tilt_rad > 0.0
     tilts = (cap.floor_tilt_rad, e.check_near_tilt_rad) if steep else (cap.floor_tilt_rad,)
     before, start = [robot.capture(0.0, tilt) for tilt in tilts], robot.odometry()
     if robot.move(creep_m).bumped:

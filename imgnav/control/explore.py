@@ -42,6 +42,7 @@ OnStop = Callable[[ExploreStop, int], None]  # each stop as it is made, with the
 MAX_BLOCKED = 3  # a frontier the robot was blocked towards from this many nodes is given up
 MAX_LEG_FAILURES = 2  # a driven leg a route failed on this many times is planned over only when nothing else
 # leads where the robot must go (a corridor's chain of legs has no way round), and never after twice as many
+SAME_PLACE_M = 0.10  # a route broken off this near a node's place stops there (a revisit); farther, it is a new place
 
 
 def _try_frontier(run: ExploreRun, here: ExploreStop, frontier: TrackedFrontier) -> ExploreStop | None:
@@ -103,7 +104,7 @@ def _backtrack(run: ExploreRun, here: ExploreStop, follower: RouteFollower) -> E
             a, b = outcome.failed_leg
             key = (min(a, b), max(a, b))
             run.leg_failures[key] = run.leg_failures.get(key, 0) + 1
-        return run.stop(_nearest(run, route.nodes), same_place=True)
+        return _stop_where_broken_off(run, route.nodes)
     if run.params.explore.anchor_arrivals:
         _anchor_at(run, route.target, outcome.heading_drift_rad)
     pending = [f for f in run.book.frontiers if f.open and f.node == route.target]
@@ -138,10 +139,27 @@ def _anchor_at(run: ExploreRun, node: int, heading_drift_rad: float | None) -> N
     run.robot.anchor(Pose2D(there.x_m, there.y_m, wrap(yaw)))
 
 
+def _stop_where_broken_off(run: ExploreRun, nodes: Sequence[int]) -> ExploreStop:
+    """The stop a route that broke off makes, linked to the nearest of its ``nodes``.
+
+    Within ``SAME_PLACE_M`` of that node's place it is a revisit (no drive between them); farther (a
+    leg broken off halfway, a side-step) the way back to the node is a driven leg, and the next route
+    drives it first. Taken for a revisit, the next route's first leg would start from the node's
+    place, and the robot drove it that far beside its true line (lab seed 2: 0.32 m, into a cabinet).
+    """
+    nearest = _nearest(run, nodes)
+    return run.stop(nearest, same_place=_distance_to(run, nearest) <= SAME_PLACE_M)
+
+
 def _nearest(run: ExploreRun, nodes: Sequence[int]) -> int:
     """The node of ``nodes`` nearest the robot's odometry pose (where a broken-off route left it)."""
-    pose = run.robot.odometry()
-    return min(nodes, key=lambda n: math.hypot(run.book.poses[n].x_m - pose.x_m, run.book.poses[n].y_m - pose.y_m))
+    return min(nodes, key=lambda n: _distance_to(run, n))
+
+
+def _distance_to(run: ExploreRun, node: int) -> float:
+    """How far the robot's odometry pose lies from where ``node`` was made, metres."""
+    pose, there = run.robot.odometry(), run.book.poses[node]
+    return math.hypot(there.x_m - pose.x_m, there.y_m - pose.y_m)
 
 
 def _frontier_step(run: ExploreRun, here: ExploreStop, follower: RouteFollower) -> ExploreStop | None:

@@ -53,7 +53,7 @@ def test_the_check_stops_a_drive_short_of_an_obstacle_the_colours_miss(tiles: Fl
     params = Params()
     robot = SimRobot(load_world("lab"), start=Pose2D(x, y, math.radians(yaw)), seed=0)
     result = check_drive(robot, tiles, params, robot.camera_height_m, 0.5, 0.1)
-    assert not result.bumped and len(result.views) == 2
+    assert not result.bumped and len(result.views) == 4  # the floor tilt's pair and the steep pair
     gap = _true_gap_m(robot)  # from where the creep ended
     assert gap < 0.4  # the premise: the rest of a 0.5 m drive would bump
     assert result.free_m <= gap
@@ -88,6 +88,20 @@ def test_the_steep_pair_stops_a_drive_at_a_corner_too_near_for_the_floor_views(t
     assert not result.bumped and result.free_m <= gap and len(result.views) == 4
 
 
+def test_a_route_leg_s_check_takes_the_steep_pair_too(tiles: FloorModel) -> None:
+    # a route's leg (not a step into the unknown) at the same corner: the drift may bring a leg's line there
+    start = Pose2D(0.69, 2.09, math.radians(150.0))
+    params = Params()
+    off = dataclasses.replace(params, explore=dataclasses.replace(params.explore, check_near_on_routes=False))
+    robot = SimRobot(load_world("lab"), start=start, seed=0)
+    missed = check_drive(robot, tiles, off, robot.camera_height_m, 0.5, 0.1)
+    gap = _true_gap_m(robot)
+    assert not missed.bumped and missed.free_m > gap and len(missed.views) == 2  # the premise: level views only
+    robot = SimRobot(load_world("lab"), start=start, seed=0)
+    result = check_drive(robot, tiles, params, robot.camera_height_m, 0.5, 0.1)
+    assert not result.bumped and result.free_m <= gap and len(result.views) == 4
+
+
 def test_open_floor_leaves_the_drive_as_it_was(tiles: FloorModel) -> None:
     params = Params()
     robot = SimRobot(load_world("lab"), start=Pose2D(5.5, 2.0, 0.0), seed=0)
@@ -100,7 +114,7 @@ def test_a_bump_while_creeping_is_reported() -> None:
     params = Params()
     robot = SimRobot(load_world("lab"), start=Pose2D(3.575, 2.4, 0.0), seed=0)  # 0.05 m from the pillar's face
     result = check_drive(robot, None, params, robot.camera_height_m, 0.5, 0.1)
-    assert result.bumped and result.free_m == 0.0 and len(result.views) == 1
+    assert result.bumped and result.free_m == 0.0 and len(result.views) == 2  # the two views before the creep
 
 
 def _mapped(stops: int = 3):

@@ -11,7 +11,7 @@ from synthetic import box_world
 
 from imgnav.adapters.world_files import load_world
 from imgnav.control.anchor import AnchoredRobot
-from imgnav.control.explore import ExploreEnd, ExplorePolicy, explore, servo_route
+from imgnav.control.explore import ExploreEnd, ExplorePolicy, _stop_where_broken_off, explore, servo_route
 from imgnav.control.explore_frontier import free_distance_m, near_range_m, range_at, seen_range_m
 from imgnav.control.explore_run import ExploreRun
 from imgnav.control.robot import SimRobot
@@ -152,3 +152,18 @@ def test_a_run_whose_open_frontiers_no_route_reaches_ends_no_route(monkeypatch: 
     result = explore(robot, _params(60), ExplorePolicy.FRONTIER, camera_height_m=robot.camera_height_m)
     assert result.reason is ExploreEnd.NO_ROUTE  # frontiers were open elsewhere: given up, not explored
     assert len(result.stops) < 60
+
+
+def test_a_route_broken_off_halfway_links_its_stop_by_a_driven_leg_not_a_revisit() -> None:
+    sim = SimRobot(load_world("lab"), start=Pose2D(5.0, 2.0, 0.0), seed=0)
+    run = ExploreRun(AnchoredRobot(sim), _params(10), sim.camera_height_m)
+    run.stop(None)  # node 0
+    run.move(0.5)
+    run.stop(0)  # node 1, 0.5 m on
+    run.robot.turn(math.pi)
+    run.move(0.3)  # a route back to node 0 broke off 0.2 m short of it
+    halfway = _stop_where_broken_off(run, [1, 0])
+    assert halfway.node == 2 and (0, 2) in run.driven and (0, 2) not in run.same_place  # the way back is a leg
+    run.move(0.17)
+    revisit = _stop_where_broken_off(run, [2, 0])
+    assert revisit.node == 3 and (0, 3) in run.same_place  # 0.03 m from node 0's place: a revisit
