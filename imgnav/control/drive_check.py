@@ -76,11 +76,16 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
     steep = (unknown or e.check_near_on_routes) and e.check_near_tilt_rad > 0.0
     tilts = (cap.floor_tilt_rad, e.check_near_tilt_rad) if steep else (cap.floor_tilt_rad,)
     before, start = [robot.capture(0.0, tilt) for tilt in tilts], robot.odometry()
+    half = e.robot_radius_m + e.clearance_m
+    if unknown and model is not None and e.check_colour_before_creep:
+        calib = before[0].calibration or robot.calibration
+        mask = segment_floor(before[0].image, model, params.floor).mask
+        if colour_free_m(mask, calib, HeadAngles(0.0, tilts[0]), camera_height_m, params) - half < creep_m:
+            return CheckResult(0.0, 0.0, False, tuple(before))  # the floor by colour ends inside the creep
     if robot.move(creep_m).bumped:
         return CheckResult(0.0, creep_m, True, tuple(before))
     now, crept = [robot.capture(0.0, tilt) for tilt in tilts], robot.odometry()
     rest = distance_m - math.hypot(crept.x_m - start.x_m, crept.y_m - start.y_m)
-    half = e.robot_radius_m + e.clearance_m
     free, points = rest, list[Point]()
     for k, (seen, earlier) in enumerate(zip(now, before, strict=True)):
         head, calib = HeadAngles(0.0, tilts[k]), seen.calibration or robot.calibration

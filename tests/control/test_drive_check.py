@@ -102,6 +102,31 @@ def test_a_route_leg_s_check_takes_the_steep_pair_too(tiles: FloorModel) -> None
     assert not result.bumped and result.free_m <= gap and len(result.views) == 4
 
 
+@pytest.fixture(scope="module")
+def oak() -> FloorModel:
+    """corridor-t's cross corridor floor model, as an explorer carries it there."""
+    robot = SimRobot(load_world("corridor-t"), start=Pose2D(5.0, 10.5, math.pi), seed=0)
+    model = None
+    for _ in range(4):
+        model = segment_floor(robot.capture(0.0, TILT).image, model).model
+        robot.move(0.25)
+    assert model is not None
+    return model
+
+
+def test_a_step_whose_floor_colours_end_inside_the_creep_does_not_creep(oak: FloorModel) -> None:
+    # corridor-t seed 0 crept into the pillar 0.09 m ahead: its stop's views had missed it
+    start = Pose2D(3.45, 11.01, math.radians(167.0))
+    robot = SimRobot(load_world("corridor-t"), start=start, seed=0)
+    assert _true_gap_m(robot) < 0.1  # the premise: the creep would touch it
+    result = check_drive(robot, oak, Params(), robot.camera_height_m, 0.5, 0.1, unknown=True)
+    assert result.crept_m == 0.0 and result.free_m == 0.0 and not result.bumped
+    assert robot.true_pose == start and robot.collisions == 0
+    open_floor = SimRobot(load_world("corridor-t"), start=Pose2D(5.0, 10.5, math.pi), seed=0)
+    clear = check_drive(open_floor, oak, Params(), open_floor.camera_height_m, 0.5, 0.1, unknown=True)
+    assert clear.crept_m == 0.1 and clear.free_m > 0.35  # open floor: it creeps and looks as before
+
+
 def test_open_floor_leaves_the_drive_as_it_was(tiles: FloorModel) -> None:
     params = Params()
     robot = SimRobot(load_world("lab"), start=Pose2D(5.5, 2.0, 0.0), seed=0)
