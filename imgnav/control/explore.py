@@ -85,8 +85,10 @@ def _backtrack(run: ExploreRun, here: ExploreStop, follower: RouteFollower) -> E
     if not targets:
         return None
     route = _plan(run, here.node, targets)
-    if route is None:  # no node an open frontier leads from is reachable over driven legs: give them up
-        for f in run.book.frontiers:  # (none leads from here: the frontier step tried them all)
+    if route is None:  # no node an open frontier leads from is reachable over driven legs
+        if (moved := _straight_at_nearest(run, here)) is not None:
+            return moved
+        for f in run.book.frontiers:  # nor is any nearer by a step: give them up
             f.open = False
         run.stuck = True
         return None
@@ -117,6 +119,27 @@ def _backtrack(run: ExploreRun, here: ExploreStop, follower: RouteFollower) -> E
             if f.open and f.node != route.target and run.book.leads_to(route.target, f):
                 f.blocked_at |= {route.target, arrived.node}
     return arrived
+
+
+def _straight_at_nearest(run: ExploreRun, here: ExploreStop) -> ExploreStop | None:
+    """No driven legs lead to an open frontier: one step straight at the nearest one whose way is free.
+
+    The map's legs are the ones driven, a tree with few cross links; when the one leg back out of a
+    branch fails (lab seed 3: a leg past a chair, failed from four places), floor the stops saw
+    free may still lead on. The frontiers are tried nearest first, as a frontier step goes
+    (:func:`_try_frontier`, checked, blocked after ``MAX_BLOCKED`` nodes); the one driven at stays
+    open unless the new stop explores it, since it lies beyond this one step. None when no step
+    could be made.
+    """
+    pose = here.observation.odom
+    candidates = [f for f in run.book.frontiers if f.open and here.node not in f.blocked_at]
+    candidates.sort(key=lambda f: math.hypot(f.target_xy[0] - pose.x_m, f.target_xy[1] - pose.y_m))
+    for frontier in candidates:
+        moved = _try_frontier(run, here, frontier)
+        if moved is not None:
+            frontier.open = not run.book.explored(frontier.target_xy, moved.node, frontier.boundary)
+            return moved
+    return None
 
 
 def _plan(run: ExploreRun, node: int, targets: list[int]) -> Route | None:

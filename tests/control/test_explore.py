@@ -167,3 +167,20 @@ def test_a_route_broken_off_halfway_links_its_stop_by_a_driven_leg_not_a_revisit
     run.move(0.17)
     revisit = _stop_where_broken_off(run, [2, 0])
     assert revisit.node == 3 and (0, 3) in run.same_place  # 0.03 m from node 0's place: a revisit
+
+
+def test_with_no_route_to_an_open_frontier_the_robot_steps_straight_at_the_nearest(
+        monkeypatch: pytest.MonkeyPatch) -> None:  # fmt: skip
+    monkeypatch.setattr("imgnav.control.explore._plan", lambda run, node, targets: None)  # no leg leads anywhere
+    world = box_world(size_m=2.0)
+
+    def run() -> tuple[int, float]:
+        robot = SimRobot(world, start=Pose2D(0.6, 1.0, 0.0), seed=0)
+        result = explore(robot, _params(60), ExplorePolicy.FRONTIER, camera_height_m=robot.camera_height_m)
+        assert result.collisions == 0
+        return len(result.stops), score_exploration(result, world, robot.camera_height_m).coverage
+
+    stepped = run()
+    monkeypatch.setattr("imgnav.control.explore._straight_at_nearest", lambda run, here: None)
+    given_up = run()  # the premise: without the straight steps it gives the frontiers up at once
+    assert stepped[0] > given_up[0] and stepped[1] > given_up[1] + 0.02
