@@ -267,7 +267,7 @@ class ExploreParams:
     # side-step) a second pair of views this steep sees the body's own band (floor from 0.08 m; the floor tilt's
     # views start 0.34 m ahead: lab seed 1's bookcase corner); 0: off
     check_colour_before_creep: bool = True  # ...on a step into the unknown, no creep when the floor colours of the
-    # view before it end inside the creep (corridor-t seed 0 crept into a pillar 0.09 m ahead its stop's views missed)
+    # view before it end inside the creep (corridor-t seed 0 crept into a pillar 0.09 m ahead)
     check_near_on_routes: bool = True  # ...and on a route's legs too (drift may bring a leg near a corner)
     seen_obstacle_stops: int = 2  # a check's obstacle points bound later drives like felt bumps, for the decisions
     # of this many stops (the stop the drive that saw them led to, and the one it left); 0: off

@@ -54,7 +54,9 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
     ``explore.check_near_on_routes``, since the odometry's drift may bring the leg's line that near a
     corner): the floor view's nearest floor lies about 0.34 m ahead, inside which a bookcase's corner
     beside the body shows only as books, of the floor's colours; the steep pair sees from 0.08 m. A
-    steep view with no texture in the band is no evidence (a plain floor looks so too).
+    steep view with no texture in the band is no evidence (a plain floor looks so too). On a step into
+    the unknown with ``explore.check_colour_before_creep``, the level view before the creep bounds
+    the creep itself: where its floor colours end inside the creep, nothing is crept (free 0).
 
     Args:
         robot: the robot, turned to the drive's heading.
