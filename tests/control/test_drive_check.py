@@ -21,16 +21,21 @@ from imgnav.session import Pose2D
 TILT = math.radians(30.0)
 
 
-@pytest.fixture(scope="module")
-def tiles() -> FloorModel:
-    """The lab's floor model as an explorer carries it (four views of open floor)."""
-    robot = SimRobot(load_world("lab"), start=Pose2D(5.0, 2.0, 0.0), seed=0)
+def _carried_model(world: str, start: Pose2D) -> FloorModel:
+    """A floor model as an explorer carries it: four views of open floor, 0.25 m apart from ``start``."""
+    robot = SimRobot(load_world(world), start=start, seed=0)
     model = None
     for _ in range(4):
         model = segment_floor(robot.capture(0.0, TILT).image, model).model
         robot.move(0.25)
     assert model is not None
     return model
+
+
+@pytest.fixture(scope="module")
+def tiles() -> FloorModel:
+    """The lab's floor model as an explorer carries it."""
+    return _carried_model("lab", Pose2D(5.0, 2.0, 0.0))
 
 
 def _true_gap_m(robot: SimRobot) -> float:
@@ -105,17 +110,11 @@ def test_a_route_leg_s_check_takes_the_steep_pair_too(tiles: FloorModel) -> None
 @pytest.fixture(scope="module")
 def oak() -> FloorModel:
     """corridor-t's cross corridor floor model, as an explorer carries it there."""
-    robot = SimRobot(load_world("corridor-t"), start=Pose2D(5.0, 10.5, math.pi), seed=0)
-    model = None
-    for _ in range(4):
-        model = segment_floor(robot.capture(0.0, TILT).image, model).model
-        robot.move(0.25)
-    assert model is not None
-    return model
+    return _carried_model("corridor-t", Pose2D(5.0, 10.5, math.pi))
 
 
 def test_a_step_whose_floor_colours_end_inside_the_creep_does_not_creep(oak: FloorModel) -> None:
-    # corridor-t seed 0 crept into the pillar 0.09 m ahead: its stop's views had missed it
+    # corridor-t seed 0 crept into the pillar 0.09 m ahead (with this model; the run's own called it floor)
     start = Pose2D(3.45, 11.01, math.radians(167.0))
     robot = SimRobot(load_world("corridor-t"), start=start, seed=0)
     assert _true_gap_m(robot) < 0.1  # the premise: the creep would touch it
