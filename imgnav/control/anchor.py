@@ -15,12 +15,22 @@ odometry's own.
 from __future__ import annotations
 
 import dataclasses
+import math
 
 from imgnav.control.robot import Motion, Robot
 from imgnav.control.servo_geometry import compose
 from imgnav.session import CameraCalibration, Frame, Pose2D
 
 _IDENTITY = Pose2D(0.0, 0.0, 0.0)
+_HERE_M = 0.02  # the robot stands where its last move ended (a turn in place shifts the odometry a little)
+_STRAIGHT_RAD = math.radians(2.0)  # ...and faces as it drove: a move from there goes straight on
+
+
+def _straight_on(move: tuple[Pose2D, Pose2D], start: Pose2D) -> bool:
+    """Whether a move from ``start`` goes straight on from ``move``: from where it ended, facing as it did."""
+    b, along = move[1], math.atan2(move[1].y_m - move[0].y_m, move[1].x_m - move[0].x_m)
+    turned = abs(math.remainder(start.yaw_rad - along, math.tau))
+    return math.hypot(start.x_m - b.x_m, start.y_m - b.y_m) < _HERE_M and turned < _STRAIGHT_RAD
 
 
 def _inverse(pose: Pose2D) -> Pose2D:
@@ -33,6 +43,7 @@ class AnchoredRobot:
     def __init__(self, robot: Robot) -> None:
         self.robot = robot
         self.map_from_odom = _IDENTITY
+        self.last_move: tuple[Pose2D, Pose2D] | None = None  # the last straight move's start and end, raw odometry
 
     def anchor(self, pose: Pose2D) -> Pose2D:
         """The robot stands at ``pose`` (map frame) now: map the odometry there from here on.
@@ -62,8 +73,27 @@ class AnchoredRobot:
         return frame if frame.odom is None else dataclasses.replace(frame, odom=self._mapped(frame.odom))
 
     def move(self, distance_m: float) -> Motion:
+        start = self.robot.odometry()
         motion = self.robot.move(distance_m)
+        if distance_m <= 0.0 or motion.bumped:
+            self.last_move = None
+        else:  # a move straight on from where the last one ended (a creep, then the drive) lengthens it
+            went_on = self.last_move is not None and _straight_on(self.last_move, start)
+            self.last_move = (self.last_move[0] if self.last_move and went_on else start, self.robot.odometry())
         return Motion(self._mapped(motion.odom), motion.bumped)
+
+    def turn_since_move(self, within_rad: float, length_m: float) -> float | None:
+        """How far the robot turned since a forward move of at least ``length_m`` ended where it stands, if
+        within ``within_rad``; else (or no such move) None. Backing ``length_m`` along that move's line keeps
+        to floor the body has just swept."""
+        if self.last_move is None:
+            return None
+        (a, b), now = self.last_move, self.robot.odometry()
+        turned = math.remainder(now.yaw_rad - math.atan2(b.y_m - a.y_m, b.x_m - a.x_m), math.tau)
+        ended_here = math.hypot(now.x_m - b.x_m, now.y_m - b.y_m) < _HERE_M
+        if ended_here and math.hypot(b.x_m - a.x_m, b.y_m - a.y_m) >= length_m and abs(turned) <= within_rad:
+            return turned
+        return None
 
     def turn(self, angle_rad: float) -> Motion:
         motion = self.robot.turn(angle_rad)

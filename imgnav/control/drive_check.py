@@ -32,10 +32,11 @@ class CheckResult:
     """What a check found: how far the drive may go on from where the creep ended, and the creep."""
 
     free_m: float  # metres the rest of the drive may go (the caller keeps the robot's clearance out of it)
-    crept_m: float  # metres crept (already driven)
+    crept_m: float  # metres it stands ahead of where it started (crept forwards; negative: it bumped backing)
     bumped: bool  # the creep itself bumped (free_m is 0; the robot has not backed off)
     views: tuple[Frame, ...] = ()  # the floor views it took (before the creep, and after it unless it bumped)
     obstacles: tuple[Point, ...] = ()  # the parallax's nearest obstacle points, odometry frame (as the robot reports)
+    backed_m: float = 0.0  # metres it backed along the way it came, and drove again (besides the creep)
 
 
 class DriveCheck(Protocol):
@@ -46,7 +47,7 @@ class DriveCheck(Protocol):
 
 
 def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_height_m: float, distance_m: float,
-                creep_m: float, unknown: bool = False) -> CheckResult:  # fmt: skip
+                creep_m: float, unknown: bool = False, back_turn_rad: float | None = None) -> CheckResult:  # fmt: skip
     """Look along the heading, creep ``creep_m``, look again: how far the rest of a ``distance_m`` drive is free.
 
     The looks are a floor view (``capture.floor_tilt_rad``) and, with ``explore.check_near_tilt_rad``,
@@ -67,6 +68,13 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
         creep_m: the check's baseline, metres.
         unknown: a step into the unknown (a frontier step, a route's side-step), not a leg driven before: the crept
             view's floor colours bound the drive too (:func:`colour_free_m`), and the steep pair always looks.
+        back_turn_rad: the robot drove straight here and turned this much since
+            (:meth:`imgnav.control.anchor.AnchoredRobot.turn_since_move`): the creep goes back along that line
+            instead, over floor just driven, and the robot faces the drive again for the look and drives
+            back to where it stood. The pair is a forward motion still, its views taken in the other
+            order (with a sideways part, the turn's sine). A stop may end a few centimetres from a wall
+            whose skirting has the floor's colours: a forward creep turned towards it touches it (lab seed 3
+            crept into the south wall from 0.04 m), and a creep straight back, turned away from it.
 
     Returns:
         The rest of the drive, ``distance_m`` less the creep, cut short by an obstacle's nearest point
@@ -79,33 +87,53 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
     tilts = (cap.floor_tilt_rad, e.check_near_tilt_rad) if steep else (cap.floor_tilt_rad,)
     before, start = [robot.capture(0.0, tilt) for tilt in tilts], robot.odometry()
     half = e.robot_radius_m + e.clearance_m
-    if unknown and model is not None and e.check_colour_before_creep:
+    if unknown and model is not None and e.check_colour_before_creep and back_turn_rad is None:
         calib = before[0].calibration or robot.calibration
         mask = segment_floor(before[0].image, model, params.floor).mask
         if colour_free_m(mask, calib, HeadAngles(0.0, tilts[0]), camera_height_m, params) - half < creep_m:
             return CheckResult(0.0, 0.0, False, tuple(before))  # the floor by colour ends inside the creep
-    if robot.move(creep_m).bumped:
-        return CheckResult(0.0, creep_m, True, tuple(before))
-    now, crept = [robot.capture(0.0, tilt) for tilt in tilts], robot.odometry()
-    rest = distance_m - math.hypot(crept.x_m - start.x_m, crept.y_m - start.y_m)
+    if back_turn_rad is None:
+        if robot.move(creep_m).bumped:
+            return CheckResult(0.0, creep_m, True, tuple(before))
+        now, crept = [robot.capture(0.0, tilt) for tilt in tilts], robot.odometry()
+        later, earlier, at, forward = now, before, crept, crept.relative_to(start)
+    else:  # back along the line it came by, facing the drive again for the look, and forward to where it stood
+        robot.turn(-back_turn_rad)
+        if robot.move(-creep_m).bumped:  # (facing the way it came: backing off retraces it)
+            return CheckResult(0.0, -creep_m, True, tuple(before))
+        robot.turn(back_turn_rad)
+        now, crept = [robot.capture(0.0, tilt) for tilt in tilts], robot.odometry()
+        robot.turn(-back_turn_rad)
+        robot.move(creep_m)
+        robot.turn(back_turn_rad)
+        later, earlier, at, forward = before, now, start, start.relative_to(crept)
+    here = robot.odometry()
+    ahead, rest = _ahead_m(here, at), distance_m + _ahead_m(here, start)  # (the view's place; the rest from here)
     free, points = rest, list[Point]()
-    for k, (seen, earlier) in enumerate(zip(now, before, strict=True)):
+    for k, (seen, prior) in enumerate(zip(later, earlier, strict=True)):  # each from the view farther back
         head, calib = HeadAngles(0.0, tilts[k]), seen.calibration or robot.calibration
         mask = np.ones(seen.image.shape[:2], dtype=bool)
         if model is not None:
             mask = segment_floor(seen.image, model, params.floor).mask
-        evidence = ground_evidence(seen.image, earlier.image, calib, head, head, crept.relative_to(start),
-                                   camera_height_m, mask, params.parallax)  # fmt: skip
-        point = obstacle_point(evidence, calib, head, camera_height_m, 0.0, half, rest + half, params.parallax,
-                               bare_blocks=k == 0)  # fmt: skip
+        evidence = ground_evidence(seen.image, prior.image, calib, head, head, forward, camera_height_m, mask,
+                                   params.parallax)  # fmt: skip
+        point = obstacle_point(evidence, calib, head, camera_height_m, 0.0, half, rest - ahead + half,
+                               params.parallax, bare_blocks=k == 0)  # fmt: skip
         if point is not None:
-            free = min(free, point[0] - half)
+            free = min(free, ahead + point[0] - half)
             if point[0] > 0.0:  # (a band too bare to judge is blocked at the robot: no point to keep)
-                seen_at = compose(crept, Pose2D(point[0], point[1], 0.0))  # the point in the odometry frame
+                seen_at = compose(at, Pose2D(point[0], point[1], 0.0))  # the point in the odometry frame
                 points.append((seen_at.x_m, seen_at.y_m))
         if k == 0 and model is not None and unknown:
-            free = min(free, colour_free_m(mask, calib, head, camera_height_m, params) - half)
-    return CheckResult(free, creep_m, False, (*before, *now), tuple(points))
+            free = min(free, ahead + colour_free_m(mask, calib, head, camera_height_m, params) - half)
+    if back_turn_rad is None:
+        return CheckResult(free, creep_m, False, (*before, *now), tuple(points))
+    return CheckResult(free, distance_m - rest, False, (*before, *now), tuple(points), creep_m)  # (crept about 0)
+
+
+def _ahead_m(here: Pose2D, point: Pose2D) -> float:
+    """How far ``point`` lies ahead of ``here`` along its heading."""
+    return (point.x_m - here.x_m) * math.cos(here.yaw_rad) + (point.y_m - here.y_m) * math.sin(here.yaw_rad)
 
 
 def colour_free_m(mask: NDArray[np.bool_], calib: CameraCalibration, head: HeadAngles, camera_height_m: float,

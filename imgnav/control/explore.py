@@ -69,7 +69,8 @@ def _try_frontier(run: ExploreRun, here: ExploreStop, frontier: TrackedFrontier)
     if e.check_drive:
         at_stop = run.robot.odometry()
         creep = min(e.check_creep_m, step / 2.0)
-        rest, step = step - creep, run.check(step, creep).free_m
+        seen = run.check(step, creep)
+        rest, step = step - seen.crept_m, seen.free_m
         if step < min(e.min_move_m, rest - 1e-3):  # an obstacle the colours missed: back to the stop, blocked
             run.move(run.ahead_of(at_stop))
             frontier.blocked_at.add(here.node)
@@ -97,10 +98,10 @@ def _backtrack(run: ExploreRun, here: ExploreStop, follower: RouteFollower) -> E
     run.odometry_m += outcome.driven_m
     run.collisions += int(outcome.bumped)
     if outcome.bumped:  # the follower backed off straight after the bump: the contact lies ahead of it
-        pose = run.robot.odometry()
-        ahead = run.params.explore.back_off_m
+        pose, sign = run.robot.odometry(), outcome.bump_sign
+        ahead = sign * run.params.explore.back_off_m
         run.felt(Pose2D(pose.x_m + ahead * math.cos(pose.yaw_rad), pose.y_m + ahead * math.sin(pose.yaw_rad),
-                        pose.yaw_rad), 1.0)  # fmt: skip
+                        pose.yaw_rad), sign)  # fmt: skip
     if not outcome.reached:
         if outcome.failed_leg is not None:  # failed twice, that leg is planned around (once may be the drift)
             a, b = outcome.failed_leg

@@ -34,6 +34,7 @@ class RouteOutcome:
     driven_m: float
     failed_leg: tuple[int, int] | None = None  # the (from, to) nodes of the leg it gave up on
     heading_drift_rad: float | None = None  # true heading - odometry heading at the end, as last measured
+    bump_sign: float = 1.0  # the bump was driving forwards (+1) or a check's creep backwards (-1)
 
 
 class RouteFollower(Protocol):
@@ -110,28 +111,28 @@ def follow_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Pa
             remaining -= move
             short = move < params.explore.min_move_m  # too short a move to creep and look
             seen = None if check is None or short else check(move, min(params.explore.check_creep_m, move / 2.0))
-            bumped = False
+            bumped, sign = False, 1.0
             if seen is not None:
-                driven += seen.crept_m
+                driven += abs(seen.crept_m) + 2.0 * seen.backed_m
                 move -= seen.crept_m
-                bumped = seen.bumped
+                bumped, sign = seen.bumped, math.copysign(1.0, seen.crept_m)
                 if not bumped and seen.free_m + params.explore.clearance_m < move:  # the drift led it near something
-                    side, free = 0.0, False
+                    side, free, bump = 0.0, False, 0.0
                     if check is not None and detours < MAX_DETOURS:
-                        side, free, bumped = _detour(robot, check, params)
+                        side, free, bump = _detour(robot, check, params)
                     driven += side
-                    if bumped:
-                        return RouteOutcome(False, True, driven, (start, node))
+                    if bump:
+                        return RouteOutcome(False, True, driven, (start, node), bump_sign=bump)
                     if not free:
                         return RouteOutcome(False, False, driven, (start, node))
                     detours += 1
                     continue
             if not bumped:
-                bumped = robot.move(move).bumped
+                bumped, sign = robot.move(move).bumped, 1.0
                 driven += move
             if bumped:
-                robot.move(-params.explore.back_off_m)
-                return RouteOutcome(False, True, driven + params.explore.back_off_m, (start, node))
+                robot.move(-sign * params.explore.back_off_m)
+                return RouteOutcome(False, True, driven + params.explore.back_off_m, (start, node), bump_sign=sign)
     return RouteOutcome(True, False, driven, heading_drift_rad=drift if measured_any else None)
 
 
@@ -170,32 +171,34 @@ def _distance_to(robot: Robot, point: tuple[float, float]) -> float:
     return math.hypot(point[0] - pose.x_m, point[1] - pose.y_m)
 
 
-def _detour(robot: Robot, check: DriveCheck, params: Params) -> tuple[float, bool, bool]:
+def _detour(robot: Robot, check: DriveCheck, params: Params) -> tuple[float, bool, float]:
     """Side-step a blocked leg: turn 25 deg either way, then 50, and drive ``_DETOUR_M`` the first way
     the check finds free (each look creeps half the usual and, found blocked, backs out again).
 
     Returns:
         Metres driven; whether a way was found (else the robot is back where it was, facing as it
-        did); whether it bumped (it has backed off).
+        did); whether it bumped (0; it has backed off), driving forwards (+1) or creeping backwards (-1).
     """
     creep, turned, driven = params.explore.check_creep_m / 2.0, 0.0, 0.0
     for turn in _DETOUR_TURNS_RAD:
         robot.turn(turn - turned)
         turned = turn
         seen = check(_DETOUR_M + creep, creep, unknown=True)  # off the leg: a step into the unknown
-        driven += seen.crept_m
+        driven += abs(seen.crept_m) + 2.0 * seen.backed_m
+        sign = math.copysign(1.0, seen.crept_m)
         if seen.bumped:
-            robot.move(-params.explore.back_off_m)
-            return driven + params.explore.back_off_m, False, True
+            robot.move(-sign * params.explore.back_off_m)
+            return driven + params.explore.back_off_m, False, sign
         moved = _DETOUR_M if seen.free_m >= _DETOUR_M else -seen.crept_m  # the way found, or back out
         driven += abs(moved)
         if robot.move(moved).bumped:
-            robot.move(-math.copysign(params.explore.back_off_m, moved))
-            return driven + params.explore.back_off_m, False, True
+            sign = math.copysign(1.0, moved)
+            robot.move(-sign * params.explore.back_off_m)
+            return driven + params.explore.back_off_m, False, sign
         if moved > 0.0:
-            return driven, True, False
+            return driven, True, 0.0
     robot.turn(-turned)
-    return driven, False, False
+    return driven, False, 0.0
 
 
 class _Metered:

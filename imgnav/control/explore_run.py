@@ -209,9 +209,9 @@ class ExploreRun:
     def check(self, distance_m: float, creep_m: float) -> CheckResult:
         """:func:`check_drive` with the run's floor model; a bump while creeping is a collision like any."""
         result = self.look(distance_m, creep_m, unknown=True)
-        self.odometry_m += result.crept_m
+        self.odometry_m += abs(result.crept_m) + 2.0 * result.backed_m
         if result.bumped:
-            self.bumped(self.robot.odometry(), 1.0)
+            self.bumped(self.robot.odometry(), math.copysign(1.0, result.crept_m))
         return result
 
     def route_check(self, distance_m: float, creep_m: float, unknown: bool = False) -> CheckResult:
@@ -229,9 +229,11 @@ class ExploreRun:
         return self.look(distance_m, creep_m, unknown)
 
     def look(self, distance_m: float, creep_m: float, unknown: bool = False) -> CheckResult:
-        """:func:`check_drive` with the run's floor model, its views kept for the stop's record."""
+        """:func:`check_drive` with the run's floor model, its views kept for the stop's record; it creeps
+        back along the way the robot came, where it turned less than ``explore.check_back_within_rad`` since."""
+        back = self.robot.turn_since_move(self.params.explore.check_back_within_rad, creep_m)
         result = check_drive(self.robot, self.model, self.params, self.camera_height_m, distance_m, creep_m,
-                             unknown)  # fmt: skip
+                             unknown, back)  # fmt: skip
         self.looks.extend(result.views)
         self.seen.extend((len(self.stops), point) for point in result.obstacles)
         return result

@@ -56,3 +56,30 @@ def test_the_returned_change_moves_poses_and_frames_of_the_old_frame_into_the_ne
     new_frame = moved(old_frame, change)
     assert new_frame.odom is not None and _close(new_frame.odom, robot.odometry(), 1e-9)
     assert new_frame.image is old_frame.image
+
+
+def test_the_turn_since_the_last_straight_move_is_known_while_the_robot_stands_where_it_ended() -> None:
+    robot = AnchoredRobot(SimRobot(box_world(), start=Pose2D(0.8, 2.0, 0.0), seed=3))
+    assert robot.turn_since_move(1.0, 0.1) is None  # no move yet
+    robot.move(0.3)
+    robot.anchor(Pose2D(5.0, -2.0, 1.0))  # (an anchor changes the frame, not the motion)
+    robot.turn(0.5)
+    turned = robot.turn_since_move(1.0, 0.1)
+    assert turned is not None and turned == pytest.approx(0.5, abs=0.05)
+    assert robot.turn_since_move(0.3, 0.1) is None  # turned more than that
+    assert robot.turn_since_move(1.0, 0.5) is None  # the move was shorter than that
+    robot.move(-0.1)
+    assert robot.turn_since_move(1.0, 0.05) is None  # a move backwards: no floor ahead of it was swept
+    robot.move(0.2)
+    robot.move(0.0)
+    assert robot.turn_since_move(1.0, 0.1) is None  # (the last move, of nothing)
+
+
+def test_a_move_straight_on_from_the_last_lengthens_it() -> None:
+    robot = AnchoredRobot(SimRobot(box_world(), start=Pose2D(0.8, 2.0, 0.0), seed=3))
+    robot.move(0.07)  # a creep...
+    robot.move(0.07)  # ...and the drive after it
+    assert robot.turn_since_move(0.1, 0.12) is not None  # one straight line of 0.14 m swept
+    robot.turn(0.3)
+    robot.move(0.07)
+    assert robot.turn_since_move(0.1, 0.12) is None  # turned in between: a new line

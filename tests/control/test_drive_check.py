@@ -126,6 +126,45 @@ def test_a_step_whose_floor_colours_end_inside_the_creep_does_not_creep(oak: Flo
     assert clear.crept_m == 0.1 and clear.free_m > 0.35  # open floor: it creeps and looks as before
 
 
+def _arrived(world: str, start: Pose2D, driven_m: float, turn_deg: float) -> tuple[SimRobot, AnchoredRobot]:
+    """The simulated robot driven straight ``driven_m`` from ``start`` to a stop, then turned ``turn_deg``."""
+    sim = SimRobot(load_world(world), start=start, seed=0)
+    robot = AnchoredRobot(sim)
+    robot.move(driven_m)
+    robot.turn(math.radians(turn_deg))
+    return sim, robot
+
+
+def test_a_check_turned_towards_a_wall_beside_the_stop_creeps_back_the_way_it_came(tiles: FloorModel) -> None:
+    # lab seed 3 drove to 0.04 m from the south wall (its skirting has the grout's grey), turned 36 deg
+    # towards it for the next step, and crept into it
+    sim, robot = _arrived("lab", Pose2D(1.04, 0.40, math.radians(-162.0)), 0.5, 36.0)
+    stood = sim.true_pose
+    assert _true_gap_m(sim) < 0.1  # the premise: a creep forwards touches it
+    forwards = check_drive(SimRobot(load_world("lab"), start=stood, seed=0), tiles, Params(), sim.camera_height_m,
+                           0.5, 0.1, unknown=True)  # fmt: skip
+    assert forwards.bumped
+    run = ExploreRun(robot, Params(), sim.camera_height_m)
+    run.model = tiles
+    result = run.check(0.5, 0.1)  # the robot came straight here and turned less than 60 deg since: it backs
+    assert result.backed_m == 0.1 and not result.bumped and sim.collisions == 0
+    assert result.free_m < 0.0 and result.obstacles  # the wall, seen by the pair
+    assert run.odometry_m == pytest.approx(0.2, abs=0.01)  # 0.1 m back and forward again
+    back = sim.true_pose
+    assert math.hypot(back.x_m - stood.x_m, back.y_m - stood.y_m) < 0.01 and back.yaw_rad == pytest.approx(
+        stood.yaw_rad, abs=0.01)  # fmt: skip  # where it stood, facing the drive
+
+
+def test_a_check_that_backs_the_way_it_came_finds_open_floor_as_one_that_creeps_forwards(tiles: FloorModel) -> None:
+    params = Params()
+    sim, robot = _arrived("lab", Pose2D(5.0, 2.0, 0.0), 0.5, 0.0)
+    forwards = check_drive(SimRobot(load_world("lab"), start=sim.true_pose, seed=0), tiles, params,
+                           sim.camera_height_m, 0.5, 0.1)  # fmt: skip
+    back = check_drive(robot, tiles, params, sim.camera_height_m, 0.5, 0.1, back_turn_rad=0.0)
+    assert forwards.crept_m == pytest.approx(0.1, abs=0.01) and forwards.free_m == pytest.approx(0.4, abs=0.02)
+    assert back.crept_m == pytest.approx(0.0, abs=0.01) and back.free_m == pytest.approx(0.5, abs=0.02)  # one end
+
+
 def test_open_floor_leaves_the_drive_as_it_was(tiles: FloorModel) -> None:
     params = Params()
     robot = SimRobot(load_world("lab"), start=Pose2D(5.5, 2.0, 0.0), seed=0)

@@ -175,7 +175,7 @@ def test_with_no_route_to_an_open_frontier_the_robot_steps_straight_at_the_neare
     world = box_world(size_m=2.0)
 
     def run() -> tuple[int, float]:
-        robot = SimRobot(world, start=Pose2D(0.6, 1.0, 0.0), seed=0)
+        robot = SimRobot(world, start=Pose2D(1.0, 1.0, 0.0), seed=0)
         result = explore(robot, _params(60), ExplorePolicy.FRONTIER, camera_height_m=robot.camera_height_m)
         assert result.collisions == 0
         return len(result.stops), score_exploration(result, world, robot.camera_height_m).coverage
