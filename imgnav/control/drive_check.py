@@ -70,8 +70,8 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
             view's floor colours bound the drive too (:func:`colour_free_m`), and the steep pair always looks.
         back_turn_rad: the robot drove straight here and turned this much since
             (:meth:`imgnav.control.anchor.AnchoredRobot.turn_since_move`): the creep goes back along that line
-            instead, over floor just driven, and the robot faces the drive again for the look and drives
-            back to where it stood. The pair is a forward motion still, its views taken in the other
+            instead, over floor just driven, the camera panned to the drive for the look, and the robot
+            drives back to where it stood. The pair is a forward motion still, its views taken in the other
             order (with a sideways part, the turn's sine). A stop may end a few centimetres from a wall
             whose skirting has the floor's colours: a forward creep turned towards it touches it (lab seed 3
             crept into the south wall from 0.04 m), and a creep straight back, turned away from it.
@@ -97,25 +97,28 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
             return CheckResult(0.0, creep_m, True, tuple(before))
         now, crept = [robot.capture(0.0, tilt) for tilt in tilts], robot.odometry()
         later, earlier, at, forward = now, before, crept, crept.relative_to(start)
-    else:  # back along the line it came by, facing the drive again for the look, and forward to where it stood
+    else:  # back along the line it came by, its camera panned to the drive for the look, and forward again
         robot.turn(-back_turn_rad)
         if robot.move(-creep_m).bumped:  # (facing the way it came: backing off retraces it)
             return CheckResult(0.0, -creep_m, True, tuple(before))
-        robot.turn(back_turn_rad)
-        now, crept = [robot.capture(0.0, tilt) for tilt in tilts], robot.odometry()
-        robot.turn(-back_turn_rad)
-        robot.move(creep_m)
+        now, crept = [robot.capture(back_turn_rad, tilt) for tilt in tilts], robot.odometry()
+        if robot.move(creep_m).bumped:  # (something came into the way it backed along)
+            return CheckResult(0.0, creep_m, True, (*before, *now), (), creep_m)
         robot.turn(back_turn_rad)
         later, earlier, at, forward = before, now, start, start.relative_to(crept)
-    here = robot.odometry()
-    ahead, rest = _ahead_m(here, at), distance_m + _ahead_m(here, start)  # (the view's place; the rest from here)
+    if back_turn_rad is None:
+        ahead, rest = 0.0, distance_m - math.hypot(crept.x_m - start.x_m, crept.y_m - start.y_m)
+    else:  # (where the nearer view was taken, ahead of the robot now; the rest of the drive from here)
+        here = robot.odometry()
+        ahead, rest = _ahead_m(here, at), distance_m + _ahead_m(here, start)
     free, points = rest, list[Point]()
     for k, (seen, prior) in enumerate(zip(later, earlier, strict=True)):  # each from the view farther back
         head, calib = HeadAngles(0.0, tilts[k]), seen.calibration or robot.calibration
+        head_prior = HeadAngles(0.0 if back_turn_rad is None else back_turn_rad, tilts[k])
         mask = np.ones(seen.image.shape[:2], dtype=bool)
         if model is not None:
             mask = segment_floor(seen.image, model, params.floor).mask
-        evidence = ground_evidence(seen.image, prior.image, calib, head, head, forward, camera_height_m, mask,
+        evidence = ground_evidence(seen.image, prior.image, calib, head, head_prior, forward, camera_height_m, mask,
                                    params.parallax)  # fmt: skip
         point = obstacle_point(evidence, calib, head, camera_height_m, 0.0, half, rest - ahead + half,
                                params.parallax, bare_blocks=k == 0)  # fmt: skip

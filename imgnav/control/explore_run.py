@@ -230,8 +230,11 @@ class ExploreRun:
 
     def look(self, distance_m: float, creep_m: float, unknown: bool = False) -> CheckResult:
         """:func:`check_drive` with the run's floor model, its views kept for the stop's record; it creeps
-        back along the way the robot came, where it turned less than ``explore.check_back_within_rad`` since."""
-        back = self.robot.turn_since_move(self.params.explore.check_back_within_rad, creep_m)
+        back along the way the robot came, where it turned off it by ``explore.check_back_from_rad`` to
+        ``check_back_within_rad`` since."""
+        e = self.params.explore
+        back = self.robot.turn_since_move(e.check_back_within_rad, creep_m)
+        back = None if back is None or abs(back) < e.check_back_from_rad else back
         result = check_drive(self.robot, self.model, self.params, self.camera_height_m, distance_m, creep_m,
                              unknown, back)  # fmt: skip
         self.looks.extend(result.views)
