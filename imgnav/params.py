@@ -269,9 +269,9 @@ class ExploreParams:
     check_colour_before_creep: bool = True  # ...on a step into the unknown, no creep when the floor colours of the
     # view before it end inside the creep (corridor-t seed 0 crept into a pillar 0.09 m ahead)
     check_near_on_routes: bool = True  # ...and on a route's legs too (drift may bring a leg near a corner)
-    check_back_within_rad: float = math.radians(60.0)  # ...the creep goes back along the move that brought the
-    # robot there, over floor just driven, when the drive turned off it by at least check_back_from_rad and
-    # by at most this (negative: always forwards)
+    check_back_within_rad: float = -1.0  # ...the creep goes back along the move that brought the robot there,
+    # over floor just driven, when the drive turned off it by check_back_from_rad to this (negative: always
+    # forwards, the default: at 60 deg it took every bump out of seeds 0-3 but blocked corridor-t's mouth)
     check_back_from_rad: float = math.radians(15.0)  # ...less: straight on, into the band the last check saw
     seen_obstacle_stops: int = 2  # a check's obstacle points bound later drives like felt bumps, for the decisions
     # of this many stops (the stop the drive that saw them led to, and the one it left); 0: off

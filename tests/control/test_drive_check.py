@@ -126,6 +126,12 @@ def test_a_step_whose_floor_colours_end_inside_the_creep_does_not_creep(oak: Flo
     assert clear.crept_m == 0.1 and clear.free_m > 0.35  # open floor: it creeps and looks as before
 
 
+def _backing() -> Params:
+    """Parameters with the backing check on (``explore.check_back_within_rad``, 60 deg; off by default)."""
+    explore = dataclasses.replace(Params().explore, check_back_within_rad=math.radians(60.0))
+    return dataclasses.replace(Params(), explore=explore)
+
+
 def _arrived(world: str, start: Pose2D, driven_m: float, turn_deg: float) -> tuple[SimRobot, AnchoredRobot]:
     """The simulated robot driven straight ``driven_m`` from ``start`` to a stop, then turned ``turn_deg``."""
     sim = SimRobot(load_world(world), start=start, seed=0)
@@ -144,9 +150,9 @@ def test_a_check_turned_towards_a_wall_beside_the_stop_creeps_back_the_way_it_ca
     forwards = check_drive(SimRobot(load_world("lab"), start=stood, seed=0), tiles, Params(), sim.camera_height_m,
                            0.5, 0.1, unknown=True)  # fmt: skip
     assert forwards.bumped
-    run = ExploreRun(robot, Params(), sim.camera_height_m)
+    run = ExploreRun(robot, _backing(), sim.camera_height_m)
     run.model = tiles
-    result = run.check(0.5, 0.1)  # the robot came straight here and turned less than 60 deg since: it backs
+    result = run.check(0.5, 0.1)  # the robot came straight here and turned 15-60 deg off its line since: it backs
     assert result.backed_m == 0.1 and not result.bumped and sim.collisions == 0
     assert result.free_m < 0.0 and result.obstacles  # the wall, seen by the pair
     assert run.odometry_m == pytest.approx(0.2, abs=0.01)  # 0.1 m back and forward again
@@ -163,6 +169,13 @@ def test_a_check_that_backs_the_way_it_came_finds_open_floor_as_one_that_creeps_
     back = check_drive(robot, tiles, params, sim.camera_height_m, 0.5, 0.1, back_turn_rad=0.0)
     assert forwards.crept_m == pytest.approx(0.1, abs=0.01) and forwards.free_m == pytest.approx(0.4, abs=0.02)
     assert back.crept_m == pytest.approx(0.0, abs=0.01) and back.free_m == pytest.approx(0.5, abs=0.02)  # one end
+
+
+def test_straight_on_the_run_s_check_creeps_forwards_and_turned_off_it_backs() -> None:
+    for params, turn_deg, backed in ((_backing(), 10.0, 0.0), (_backing(), 40.0, 0.1), (_backing(), 70.0, 0.0),
+                                     (Params(), 40.0, 0.0)):  # (from, within; off by default)  # fmt: skip
+        sim, robot = _arrived("lab", Pose2D(5.0, 2.0, 0.0), 0.5, turn_deg)
+        assert ExploreRun(robot, params, sim.camera_height_m).check(0.4, 0.1).backed_m == backed
 
 
 def test_open_floor_leaves_the_drive_as_it_was(tiles: FloorModel) -> None:
