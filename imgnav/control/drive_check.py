@@ -74,7 +74,7 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
             drives back to where it stood. The pair is a forward motion still, its views taken in the other
             order (with a sideways part, the turn's sine). A stop may end a few centimetres from a wall
             whose skirting has the floor's colours: a forward creep turned towards it touches it (lab seed 3
-            crept into the south wall from 0.04 m), and a creep straight back, turned away from it.
+            crept into the south wall from 0.04 m), while backing along the line it came by keeps off it.
 
     Returns:
         The rest of the drive, ``distance_m`` less the creep, cut short by an obstacle's nearest point
@@ -97,6 +97,7 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
             return CheckResult(0.0, creep_m, True, tuple(before))
         now, crept = [robot.capture(0.0, tilt) for tilt in tilts], robot.odometry()
         later, earlier, at, forward = now, before, crept, crept.relative_to(start)
+        ahead, rest = 0.0, distance_m - math.hypot(crept.x_m - start.x_m, crept.y_m - start.y_m)
     else:  # back along the line it came by, its camera panned to the drive for the look, and forward again
         robot.turn(-back_turn_rad)
         if robot.move(-creep_m).bumped:  # (facing the way it came: backing off retraces it)
@@ -106,10 +107,7 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
             return CheckResult(0.0, creep_m, True, (*before, *now), (), creep_m)
         robot.turn(back_turn_rad)
         later, earlier, at, forward = before, now, start, start.relative_to(crept)
-    if back_turn_rad is None:
-        ahead, rest = 0.0, distance_m - math.hypot(crept.x_m - start.x_m, crept.y_m - start.y_m)
-    else:  # (where the nearer view was taken, ahead of the robot now; the rest of the drive from here)
-        here = robot.odometry()
+        here = robot.odometry()  # (the nearer view's place, ahead of the robot now; the rest of the drive from here)
         ahead, rest = _ahead_m(here, at), distance_m + _ahead_m(here, start)
     free, points = rest, list[Point]()
     for k, (seen, prior) in enumerate(zip(later, earlier, strict=True)):  # each from the view farther back
