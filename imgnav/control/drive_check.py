@@ -38,6 +38,11 @@ class CheckResult:
     obstacles: tuple[Point, ...] = ()  # the parallax's nearest obstacle points, odometry frame (as the robot reports)
     backed_m: float = 0.0  # metres it backed along the way it came, and drove again (besides the creep)
 
+    @property
+    def bump_sign(self) -> float:
+        """Which way a bump while creeping was driving: forwards (+1) or backing (-1); the back-off goes the other."""
+        return math.copysign(1.0, self.crept_m)
+
 
 class DriveCheck(Protocol):
     """A drive's check as a route's follower calls it: (drive metres, creep metres; ``unknown``: the move

@@ -115,7 +115,7 @@ def follow_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Pa
             if seen is not None:
                 driven += abs(seen.crept_m) + 2.0 * seen.backed_m
                 move -= seen.crept_m
-                bumped, sign = seen.bumped, math.copysign(1.0, seen.crept_m)
+                bumped, sign = seen.bumped, seen.bump_sign
                 if not bumped and seen.free_m + params.explore.clearance_m < move:  # the drift led it near something
                     side, free, bump = 0.0, False, 0.0
                     if check is not None and detours < MAX_DETOURS:
@@ -185,10 +185,9 @@ def _detour(robot: Robot, check: DriveCheck, params: Params) -> tuple[float, boo
         turned = turn
         seen = check(_DETOUR_M + creep, creep, unknown=True)  # off the leg: a step into the unknown
         driven += abs(seen.crept_m) + 2.0 * seen.backed_m
-        sign = math.copysign(1.0, seen.crept_m)
         if seen.bumped:
-            robot.move(-sign * params.explore.back_off_m)
-            return driven + params.explore.back_off_m, False, sign
+            robot.move(-seen.bump_sign * params.explore.back_off_m)
+            return driven + params.explore.back_off_m, False, seen.bump_sign
         moved = _DETOUR_M if seen.free_m >= _DETOUR_M else -seen.crept_m  # the way found, or back out
         driven += abs(moved)
         if robot.move(moved).bumped:

@@ -211,7 +211,7 @@ class ExploreRun:
         result = self.look(distance_m, creep_m, unknown=True)
         self.odometry_m += abs(result.crept_m) + 2.0 * result.backed_m
         if result.bumped:
-            self.bumped(self.robot.odometry(), math.copysign(1.0, result.crept_m))
+            self.bumped(self.robot.odometry(), result.bump_sign)
         return result
 
     def route_check(self, distance_m: float, creep_m: float, unknown: bool = False) -> CheckResult:
