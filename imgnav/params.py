@@ -273,6 +273,8 @@ class ExploreParams:
     # over floor just driven, when the drive turned off it by check_back_from_rad to this (negative: always
     # forwards, the default: at 60 deg it took every bump out of seeds 0-3 but blocked corridor-t's mouth)
     check_back_from_rad: float = math.radians(15.0)  # ...less: straight on, into the band the last check saw
+    check_back_before_turn: bool = False  # ...a frontier step backs before it turns, camera panned to the drive:
+    # no turn of the check's own (turning away and back cost up to 2 deg of heading); route legs as above
     seen_obstacle_stops: int = 2  # a check's obstacle points bound later drives like felt bumps, for the decisions
     # of this many stops (the stop the drive that saw them led to, and the one it left); 0: off
     locate_legs: bool = True  # an odometry route's leg starts with one P3P look at its end node ([S08] II-D)

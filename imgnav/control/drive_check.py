@@ -114,36 +114,86 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
         later, earlier, at, forward = before, now, start, start.relative_to(crept)
         here = robot.odometry()  # (the nearer view's place, ahead of the robot now; the rest of the drive from here)
         ahead, rest = _ahead_m(here, at), distance_m + _ahead_m(here, start)
-    free, points = rest, list[Point]()
-    for k, (seen, prior) in enumerate(zip(later, earlier, strict=True)):  # each from the view farther back
-        head, calib = HeadAngles(0.0, tilts[k]), seen.calibration or robot.calibration
-        head_prior = HeadAngles(0.0 if back_turn_rad is None else back_turn_rad, tilts[k])
-        mask = np.ones(seen.image.shape[:2], dtype=bool)
-        if model is not None:
-            mask = segment_floor(seen.image, model, params.floor).mask
-        evidence = ground_evidence(seen.image, prior.image, calib, head, head_prior, forward, camera_height_m, mask,
-                                   params.parallax)  # fmt: skip
-        point = obstacle_point(evidence, calib, head, camera_height_m, 0.0, half, rest - ahead + half,
-                               params.parallax, bare_blocks=k == 0)  # fmt: skip
-        if point is not None:
-            free = min(free, ahead + point[0] - half)
-            if point[0] > 0.0:  # (a band too bare to judge is blocked at the robot: no point to keep)
-                seen_at = compose(at, Pose2D(point[0], point[1], 0.0))  # the point in the odometry frame
-                points.append((seen_at.x_m, seen_at.y_m))
-        if k == 0 and model is not None and unknown:
-            free = min(free, ahead + colour_free_m(mask, calib, head, camera_height_m, params) - half)
+    pans = (0.0, 0.0 if back_turn_rad is None else back_turn_rad)
+    free, points = _judge(robot, model, params, camera_height_m, (later, earlier), tilts, pans, forward, at, 0.0,
+                          (ahead, rest), unknown)  # fmt: skip
     if back_turn_rad is None:
         return CheckResult(free, creep_m, False, (*before, *now), tuple(points))
     return CheckResult(free, distance_m - rest, False, (*before, *now), tuple(points), creep_m)  # (crept about 0)
 
 
-def _ahead_m(here: Pose2D, point: Pose2D) -> float:
-    """How far ``point`` lies ahead of ``here`` along its heading."""
-    return (point.x_m - here.x_m) * math.cos(here.yaw_rad) + (point.y_m - here.y_m) * math.sin(here.yaw_rad)
+def check_drive_before_turn(robot: Robot, model: FloorModel | None, params: Params, camera_height_m: float,
+                            distance_m: float, creep_m: float, turn_rad: float, unknown: bool = False
+                            ) -> CheckResult:  # fmt: skip
+    """:func:`check_drive` backing along the line the robot came by, before it turns ``turn_rad`` to the drive.
+
+    The robot drove straight to where it stands and has not turned since. The check backs ``creep_m``
+    along that line (floor the body has just swept) and drives back, its camera panned ``turn_rad`` to
+    the drive for both looks; the caller then turns. It is :func:`check_drive`'s backing pair with no
+    turn of its own: a turn in place costs the odometry up to 2 deg of heading (a backing check that
+    turned away and back again lost corridor-t seed 2 the parallax that teaches the cross corridor's
+    vinyl at the next stop), a straight creep under half a degree.
+
+    Returns:
+        As :func:`check_drive`, the rest of the drive measured from where the robot stands after it.
+    """
+    cap, e = params.capture, params.explore
+    steep = (unknown or e.check_near_on_routes) and e.check_near_tilt_rad > 0.0
+    tilts = (cap.floor_tilt_rad, e.check_near_tilt_rad) if steep else (cap.floor_tilt_rad,)
+    before, start = [robot.capture(turn_rad, tilt) for tilt in tilts], robot.odometry()
+    if robot.move(-creep_m).bumped:
+        return CheckResult(0.0, -creep_m, True, tuple(before))
+    now, crept = [robot.capture(turn_rad, tilt) for tilt in tilts], robot.odometry()
+    if robot.move(creep_m).bumped:
+        return CheckResult(0.0, creep_m, True, (*before, *now), (), creep_m)
+    here = robot.odometry()
+    drive = here.yaw_rad + turn_rad  # (the heading the caller turns to)
+    ahead, rest = _ahead_m(here, start, drive), distance_m + _ahead_m(here, start, drive)
+    free, points = _judge(robot, model, params, camera_height_m, (before, now), tilts, (turn_rad, turn_rad),
+                          start.relative_to(crept), start, turn_rad, (ahead, rest), unknown)  # fmt: skip
+    return CheckResult(free, distance_m - rest, False, (*before, *now), tuple(points), creep_m)
+
+
+def _judge(robot: Robot, model: FloorModel | None, params: Params, camera_height_m: float,
+           pair: tuple[list[Frame], list[Frame]], tilts: tuple[float, ...], pans: tuple[float, float], forward: Pose2D,
+           at: Pose2D, bearing_rad: float, reach: tuple[float, float], unknown: bool
+           ) -> tuple[float, list[Point]]:  # fmt: skip
+    """How far a drive's band is free by the parallax of each (later, earlier) pair of views, the later one
+    (pan ``pans[0]``) taken at ``at`` ahead of the earlier (``pans[1]``) by ``forward``, the band along
+    ``bearing_rad`` of ``at``'s frame; ``reach``: (how far ``at`` lies ahead of the robot along the drive, the
+    rest of the drive from the robot). Returns the free metres from the robot and the obstacle points
+    (odometry frame)."""
+    half = params.explore.robot_radius_m + params.explore.clearance_m
+    ahead, rest = reach
+    c, s = math.cos(bearing_rad), math.sin(bearing_rad)
+    free, points = rest, list[Point]()
+    for k, (seen, prior) in enumerate(zip(*pair, strict=True)):  # each from the view farther back
+        head, calib = HeadAngles(pans[0], tilts[k]), seen.calibration or robot.calibration
+        mask = np.ones(seen.image.shape[:2], dtype=bool)
+        if model is not None:
+            mask = segment_floor(seen.image, model, params.floor).mask
+        evidence = ground_evidence(seen.image, prior.image, calib, head, HeadAngles(pans[1], tilts[k]), forward,
+                                   camera_height_m, mask, params.parallax)  # fmt: skip
+        point = obstacle_point(evidence, calib, head, camera_height_m, bearing_rad, half, rest - ahead + half,
+                               params.parallax, bare_blocks=k == 0)  # fmt: skip
+        if point is not None:
+            free = min(free, ahead + point[0] * c + point[1] * s - half)
+            if point != (0.0, 0.0):  # (a band too bare to judge is blocked at the robot: no point to keep)
+                seen_at = compose(at, Pose2D(point[0], point[1], 0.0))  # the point in the odometry frame
+                points.append((seen_at.x_m, seen_at.y_m))
+        if k == 0 and model is not None and unknown:
+            free = min(free, ahead + colour_free_m(mask, calib, head, camera_height_m, params, bearing_rad) - half)
+    return free, points
+
+
+def _ahead_m(here: Pose2D, point: Pose2D, heading_rad: float | None = None) -> float:
+    """How far ``point`` lies ahead of ``here`` along its heading (or ``heading_rad``)."""
+    yaw = here.yaw_rad if heading_rad is None else heading_rad
+    return (point.x_m - here.x_m) * math.cos(yaw) + (point.y_m - here.y_m) * math.sin(yaw)
 
 
 def colour_free_m(mask: NDArray[np.bool_], calib: CameraCalibration, head: HeadAngles, camera_height_m: float,
-                   params: Params) -> float:  # fmt: skip
+                   params: Params, bearing_rad: float = 0.0) -> float:  # fmt: skip
     """How far the drive's band is floor by colour ([S08] II-A, B) in the view straight along it.
 
     The stop's views saw the drive's direction at some pan, often near an image edge; the view
@@ -155,7 +205,7 @@ def colour_free_m(mask: NDArray[np.bool_], calib: CameraCalibration, head: HeadA
     polar = polar_from_mask(mask, calib, head, camera_height_m, params.horizon)
     sight = (calib, head.tilt_rad, camera_height_m)
     half = params.explore.robot_radius_m + params.explore.clearance_m
-    return free_distance_m(polar, 0.0, half, seen_range_m(*sight), near_range_m(*sight))
+    return free_distance_m(polar, bearing_rad, half, seen_range_m(*sight), near_range_m(*sight))
 
 
-__all__ = ["CheckResult", "DriveCheck", "check_drive", "colour_free_m"]
+__all__ = ["CheckResult", "DriveCheck", "check_drive", "check_drive_before_turn", "colour_free_m"]

@@ -60,16 +60,21 @@ def _try_frontier(run: ExploreRun, here: ExploreStop, frontier: TrackedFrontier)
         frontier.open = len(frontier.blocked_at) < MAX_BLOCKED
         return None
     frontier.open = False  # [S08] Alg. 1 line 14: the destination leaves the list
-    run.robot.turn(bearing)
     e = run.params.explore
+    at_stop, creep = run.robot.odometry(), min(e.check_creep_m, step / 2.0)
+    early = run.check_before_turn(step, creep, bearing) if e.check_drive and not e.look_ahead else None
+    if early is not None and early.free_m < min(e.min_move_m, step - early.crept_m - 1e-3):
+        run.move(run.ahead_of(at_stop))  # blocked, not turned: the next frontier's check may back before its turn too
+        frontier.blocked_at.add(here.node)
+        frontier.open = len(frontier.blocked_at) < MAX_BLOCKED
+        return None
+    run.robot.turn(bearing)
     if e.look_ahead:
         step = min(step, run.look_ahead())
         if step < e.min_move_m:
             return None
     if e.check_drive:
-        at_stop = run.robot.odometry()
-        creep = min(e.check_creep_m, step / 2.0)
-        seen = run.check(step, creep)
+        seen = early if early is not None else run.check(step, creep)
         rest, step = step - seen.crept_m, seen.free_m
         if step < min(e.min_move_m, rest - 1e-3):  # an obstacle the colours missed: back to the stop, blocked
             run.move(run.ahead_of(at_stop))

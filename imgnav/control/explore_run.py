@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from enum import StrEnum
 
 from imgnav.control.anchor import AnchoredRobot, moved
-from imgnav.control.drive_check import CheckResult, check_drive, colour_free_m
+from imgnav.control.drive_check import CheckResult, check_drive, check_drive_before_turn, colour_free_m
 from imgnav.control.explore_frontier import (
     FrontierBook,
     Point,
@@ -35,6 +35,8 @@ class ExplorePolicy(StrEnum):
 
     FRONTIER = "frontier"  # [S08] Alg. 1
     RANDOM = "random"  # [M07] III-A
+
+_STILL_RAD = math.radians(2.0)  # a robot turned less than this since its last move still faces as it drove
 
 
 class ExploreEnd(StrEnum):
@@ -208,11 +210,27 @@ class ExploreRun:
 
     def check(self, distance_m: float, creep_m: float) -> CheckResult:
         """:func:`check_drive` with the run's floor model; a bump while creeping is a collision like any."""
-        result = self.look(distance_m, creep_m, unknown=True)
+        return self._booked(self.look(distance_m, creep_m, unknown=True))
+
+    def _booked(self, result: CheckResult) -> CheckResult:
+        """A frontier step's check: its travel counted, a bump while creeping a collision like any."""
         self.odometry_m += abs(result.crept_m) + 2.0 * result.backed_m
         if result.bumped:
             self.bumped(self.robot.odometry(), result.bump_sign)
         return result
+
+    def check_before_turn(self, distance_m: float, creep_m: float, turn_rad: float) -> CheckResult | None:
+        """A frontier step's check before it turns ``turn_rad`` (:func:`check_drive_before_turn`), where
+        ``explore.check_back_before_turn`` and the robot drove straight here, has not turned since, and turns
+        ``check_back_from_rad`` to ``check_back_within_rad``; else None (the step turns, then checks)."""
+        e = self.params.explore
+        turned = self.robot.turn_since_move(e.check_back_within_rad, creep_m) if e.check_back_before_turn else None
+        if turned is None or abs(turned) > _STILL_RAD or not e.check_back_from_rad <= abs(turn_rad) <= \
+                e.check_back_within_rad:  # fmt: skip
+            return None
+        return self._booked(self._kept(check_drive_before_turn(self.robot, self.model, self.params,
+                                                               self.camera_height_m, distance_m, creep_m, turn_rad,
+                                                               unknown=True)))  # fmt: skip
 
     def route_check(self, distance_m: float, creep_m: float, unknown: bool = False) -> CheckResult:
         """:func:`check_drive` for a route's follower (which books the distance and any bump itself).
@@ -235,8 +253,11 @@ class ExploreRun:
         e = self.params.explore
         back = self.robot.turn_since_move(e.check_back_within_rad, creep_m)
         back = None if back is None or abs(back) < e.check_back_from_rad else back
-        result = check_drive(self.robot, self.model, self.params, self.camera_height_m, distance_m, creep_m,
-                             unknown, back)  # fmt: skip
+        return self._kept(check_drive(self.robot, self.model, self.params, self.camera_height_m, distance_m, creep_m,
+                                      unknown, back))  # fmt: skip
+
+    def _kept(self, result: CheckResult) -> CheckResult:
+        """A check's views kept for the stop's record, its obstacle points for later drives."""
         self.looks.extend(result.views)
         self.seen.extend((len(self.stops), point) for point in result.obstacles)
         return result

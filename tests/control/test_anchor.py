@@ -83,3 +83,15 @@ def test_a_move_straight_on_from_the_last_lengthens_it() -> None:
     robot.turn(0.3)
     robot.move(0.07)
     assert robot.turn_since_move(0.1, 0.12) is None  # turned in between: a new line
+
+
+def test_backing_along_the_last_move_shortens_it_and_the_drive_back_lengthens_it_again() -> None:
+    robot = AnchoredRobot(SimRobot(box_world(), start=Pose2D(0.8, 2.0, 0.0), seed=3))
+    robot.move(0.3)
+    robot.move(-0.1)  # a check's creep back along the line it came by
+    assert robot.turn_since_move(0.1, 0.15) is not None  # 0.2 m of it are still swept, ending here
+    assert robot.turn_since_move(0.1, 0.25) is None
+    robot.move(0.1)  # ...and forward again
+    assert robot.turn_since_move(0.1, 0.25) is not None
+    robot.move(-0.35)  # backing past where the line began: no line is left
+    assert robot.turn_since_move(0.1, 0.01) is None

@@ -9,7 +9,7 @@ import pytest
 
 from imgnav.adapters.world_files import load_world
 from imgnav.control.anchor import AnchoredRobot
-from imgnav.control.drive_check import CheckResult, check_drive
+from imgnav.control.drive_check import CheckResult, check_drive, check_drive_before_turn
 from imgnav.control.explore import ExplorePolicy, explore
 from imgnav.control.explore_route import follow_route
 from imgnav.control.explore_run import ExploreRun
@@ -176,6 +176,53 @@ def test_straight_on_the_run_s_check_creeps_forwards_and_turned_off_it_backs() -
                                      (Params(), 40.0, 0.0)):  # (from, within; off by default)  # fmt: skip
         sim, robot = _arrived("lab", Pose2D(5.0, 2.0, 0.0), 0.5, turn_deg)
         assert ExploreRun(robot, params, sim.camera_height_m).check(0.4, 0.1).backed_m == backed
+
+
+def _backing_before_turn() -> Params:
+    """:func:`_backing` with ``explore.check_back_before_turn``: a frontier step backs before it turns."""
+    explore = dataclasses.replace(_backing().explore, check_back_before_turn=True)
+    return dataclasses.replace(Params(), explore=explore)
+
+
+def test_a_check_before_the_turn_towards_a_wall_backs_with_the_camera_panned_and_never_turns(tiles: FloorModel
+                                                                                              ) -> None:  # fmt: skip
+    # lab seed 3's stop, 0.04 m from the south wall; the next step turns 36 deg towards it
+    sim, robot = _arrived("lab", Pose2D(1.04, 0.40, math.radians(-162.0)), 0.5, 0.0)
+    stood = sim.true_pose
+    run = ExploreRun(robot, _backing_before_turn(), sim.camera_height_m)
+    run.model = tiles
+    result = run.check_before_turn(0.5, 0.1, math.radians(36.0))
+    assert result is not None and result.backed_m == 0.1 and not result.bumped and sim.collisions == 0
+    assert result.free_m < 0.0 and result.obstacles  # the wall, seen by the pair panned to the drive
+    assert run.odometry_m == pytest.approx(0.2, abs=0.01)
+    back = sim.true_pose
+    assert math.hypot(back.x_m - stood.x_m, back.y_m - stood.y_m) < 0.01
+    assert back.yaw_rad == pytest.approx(stood.yaw_rad, abs=1e-3)  # it has not turned: the caller turns
+    assert all(f.head is not None and f.head.pan_rad == pytest.approx(math.radians(36.0)) for f in result.views)
+
+
+def test_a_check_before_the_turn_finds_open_floor_as_the_check_after_it(tiles: FloorModel) -> None:
+    params = Params()  # a turn to the right, to open floor
+    sim, robot = _arrived("lab", Pose2D(5.0, 2.0, 0.0), 0.5, 0.0)
+    before = check_drive_before_turn(robot, tiles, params, sim.camera_height_m, 0.5, 0.1, math.radians(-30.0),
+                                     unknown=True)  # fmt: skip
+    sim, robot = _arrived("lab", Pose2D(5.0, 2.0, 0.0), 0.5, -30.0)
+    after = check_drive(robot, tiles, params, sim.camera_height_m, 0.5, 0.1, unknown=True,
+                        back_turn_rad=math.radians(-30.0))  # fmt: skip
+    assert before.crept_m == pytest.approx(0.0, abs=0.01) and before.free_m == pytest.approx(0.5, abs=0.02)
+    assert after.free_m == pytest.approx(before.free_m, abs=0.02) and not before.obstacles
+
+
+def test_the_check_backs_before_the_turn_only_straight_from_a_drive_and_turning_from_to_within() -> None:
+    for params, turned_deg, turn_deg, backs in ((_backing_before_turn(), 0.0, 40.0, True),
+                                                (_backing_before_turn(), 0.0, -40.0, True),
+                                                (_backing_before_turn(), 0.0, 10.0, False),
+                                                (_backing_before_turn(), 0.0, 70.0, False),
+                                                (_backing_before_turn(), 20.0, 20.0, False),  # turned already
+                                                (_backing(), 0.0, 40.0, False)):  # fmt: skip
+        sim, robot = _arrived("lab", Pose2D(5.0, 2.0, 0.0), 0.5, turned_deg)
+        result = ExploreRun(robot, params, sim.camera_height_m).check_before_turn(0.4, 0.1, math.radians(turn_deg))
+        assert (result is not None) == backs
 
 
 def test_open_floor_leaves_the_drive_as_it_was(tiles: FloorModel) -> None:
