@@ -294,6 +294,7 @@ class ParallaxParams:
     """
 
     learn_new_floor: bool = True  # off: exploration uses the colour model alone ([S08] II-A)
+    learn_from_checks: bool = False  # the drive checks' floor views (facing the drive) are partners too
     min_baseline_m: float = 0.25  # the earlier view must lie this far back at least (too little parallax below)...
     max_baseline_m: float = 0.80  # ...and no farther (too little overlap, too much odometry drift)
     max_view_turn_rad: float = math.radians(30.0)  # the two views' headings (robot yaw + pan) at most this apart

@@ -101,7 +101,8 @@ class ExploreRun:
         """Capture a stop, add its node; ``linked_from``: the node it was driven to straight from
         (``same_place``: the robot stands where that node was made, back there by a route)."""
         previous = self.stops[-1].observation if self.stops else None
-        obs, self.model = observe(self.robot, self.model, self.params, self.camera_height_m, previous)
+        checks = () if same_place else tuple(self.looks)  # (a route's arrival re-anchors: its looks' poses are old)
+        obs, self.model = observe(self.robot, self.model, self.params, self.camera_height_m, previous, checks)
         self.builder.add(Stop(list(obs.panorama)))
         node = len(self.graph.nodes) - 1
         if linked_from is not None and not same_place and self.params.explore.visual_heading:

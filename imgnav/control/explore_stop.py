@@ -42,7 +42,8 @@ class Observation:
 
 
 def observe(robot: Robot, model: FloorModel | None, params: Params, camera_height_m: float,
-            previous: Observation | None = None) -> tuple[Observation, FloorModel | None]:  # fmt: skip
+            previous: Observation | None = None, checks: Sequence[Frame] = ()
+            ) -> tuple[Observation, FloorModel | None]:  # fmt: skip
     """Capture and process one stop: floor views, then the panorama.
 
     Each floor view is segmented with the carried floor model ([S08] II-A) and turned into a polar
@@ -60,6 +61,9 @@ def observe(robot: Robot, model: FloorModel | None, params: Params, camera_heigh
         params: capture, floor, parallax, horizon and frontier parameters.
         camera_height_m: h, the camera centre above the floor, metres.
         previous: the observation of the stop before (None at the first).
+        checks: the drive checks' views since then (:func:`imgnav.control.drive_check.check_drive`), partners
+            for the parallax as well (with ``parallax.learn_from_checks``): a check looked straight along the
+            drive from where it began, so its floor view and this stop's view ahead are a pure forward pair.
 
     Returns:
         The observation and the floor model to carry to the next stop.
@@ -71,7 +75,7 @@ def observe(robot: Robot, model: FloorModel | None, params: Params, camera_heigh
     floor_views = tuple(robot.capture(pan, cap.floor_tilt_rad) for pan in pans)
     masks, model = _segment(floor_views, model, params)
     learned = False
-    evidence = (_evidence(floor_views, masks, previous, odom, params, camera_height_m, robot.calibration)
+    evidence = (_evidence(floor_views, masks, previous, checks, odom, params, camera_height_m, robot.calibration)
                 if previous is not None and params.parallax.learn_new_floor else [])  # fmt: skip
     if model is not None and model.frames > 0 and any(evidence):
         taught = _learn_new_floor(floor_views, masks, evidence, model, params)
@@ -111,23 +115,27 @@ def _segment(frames: Sequence[Frame], model: FloorModel | None,
     return masks, model
 
 
-def _evidence(frames: Sequence[Frame], masks: Sequence[NDArray[np.bool_]], previous: Observation, odom: Pose2D,
-              params: Params, camera_height_m: float,
+def _evidence(frames: Sequence[Frame], masks: Sequence[NDArray[np.bool_]], previous: Observation,
+              checks: Sequence[Frame], odom: Pose2D, params: Params, camera_height_m: float,
               calibration: CameraCalibration) -> list[GroundEvidence | None]:  # fmt: skip
-    """Each view's ground-plane parallax against the previous stop's view facing most alike (None: no usable pair)."""
+    """Each view's ground-plane parallax against the earlier view facing most alike among those far enough
+    apart (the previous stop's, and the checks' at the floor tilt since; None: no usable pair)."""
     p = params.parallax
-    partners = [(f, f.head) for f in previous.floor_views if f.head is not None]
-    motion = odom.relative_to(previous.odom)
+    partners = [(f, f.head, previous.odom) for f in previous.floor_views if f.head is not None]
+    if p.learn_from_checks:
+        tilt = params.capture.floor_tilt_rad
+        partners += [(f, f.head, f.odom) for f in checks
+                     if f.head is not None and f.odom is not None and abs(f.head.tilt_rad - tilt) < 1e-6]  # fmt: skip
     out: list[GroundEvidence | None] = []
     for frame, mask in zip(frames, masks, strict=True):
         head, calib = frame.head, frame.calibration or calibration
-        if head is None or not partners:
+        usable = [] if head is None else [(f, h, at) for f, h, at in partners if usable_pair(at, h, odom, head, p)]
+        if head is None or not usable:
             out.append(None)
             continue
-        partner, partner_head = min(partners, key=lambda fh: abs(view_turn_rad(previous.odom, fh[1], odom, head)))
-        usable = usable_pair(previous.odom, partner_head, odom, head, p)
-        out.append(ground_evidence(frame.image, partner.image, calib, head, partner_head, motion, camera_height_m,
-                                   mask, p) if usable else None)  # fmt: skip
+        partner, partner_head, at = min(usable, key=lambda fh: abs(view_turn_rad(fh[2], fh[1], odom, head)))
+        out.append(ground_evidence(frame.image, partner.image, calib, head, partner_head, odom.relative_to(at),
+                                   camera_height_m, mask, p))  # fmt: skip
     return out
 
 
