@@ -269,11 +269,11 @@ class ExploreParams:
     check_colour_before_creep: bool = True  # ...on a step into the unknown, no creep when the floor colours of the
     # view before it end inside the creep (corridor-t seed 0 crept into a pillar 0.09 m ahead)
     check_near_on_routes: bool = True  # ...and on a route's legs too (drift may bring a leg near a corner)
-    check_back_within_rad: float = -1.0  # ...the creep goes back along the move that brought the robot there,
-    # over floor just driven, when the drive turned off it by check_back_from_rad to this (negative: always
-    # forwards, the default: at 60 deg it took every bump out of seeds 0-3 but blocked corridor-t's mouth)
+    check_back_within_rad: float = math.radians(60.0)  # ...the creep goes back along the move that brought the
+    # robot there, over floor just driven, when the drive turned off it by check_back_from_rad to this (negative:
+    # always forwards; lab seed 3 crept into the south wall 0.04 m away, turned 36 deg towards it)
     check_back_from_rad: float = math.radians(15.0)  # ...less: straight on, into the band the last check saw
-    check_back_before_turn: bool = False  # ...a frontier step backs before it turns, camera panned to the drive:
+    check_back_before_turn: bool = True  # ...a frontier step backs before it turns, camera panned to the drive:
     # no turn of the check's own (turning away and back cost up to 2 deg of heading); route legs as above
     seen_obstacle_stops: int = 2  # a check's obstacle points bound later drives like felt bumps, for the decisions
     # of this many stops (the stop the drive that saw them led to, and the one it left); 0: off
@@ -294,7 +294,7 @@ class ParallaxParams:
     """
 
     learn_new_floor: bool = True  # off: exploration uses the colour model alone ([S08] II-A)
-    learn_from_checks: bool = False  # the drive checks' floor views (facing the drive) are partners too
+    learn_from_checks: bool = True  # the drive checks' floor views (facing the drive) are partners too
     min_baseline_m: float = 0.25  # the earlier view must lie this far back at least (too little parallax below)...
     max_baseline_m: float = 0.80  # ...and no farther (too little overlap, too much odometry drift)
     max_view_turn_rad: float = math.radians(30.0)  # the two views' headings (robot yaw + pan) at most this apart

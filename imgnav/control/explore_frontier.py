@@ -97,16 +97,21 @@ def free_distance_m(polar: PolarRange, heading_rad: float, half_width_m: float, 
     return float(min(float(along[hit].min()), seen_m)) if hit.any() else seen_m
 
 
-def contact_distance_m(contacts: list[Point], pose: Pose2D, heading_rad: float, half_width_m: float) -> float:
+def contact_distance_m(contacts: list[Point], pose: Pose2D, heading_rad: float, half_width_m: float,
+                       keep_m: float | None = None) -> float:  # fmt: skip
     """How far along ``heading_rad`` (robot frame at ``pose``) the body drives before a felt obstacle.
 
     ``contacts`` are odometry-frame points where the bump sensor fired; like a plot's boundary
     point, each one ahead and within ``half_width_m`` of the drive's line stops the drive at its
     distance along the line. The bump sensor stands in where the floor views were wrong (an
-    obstacle segmented as floor) or blind (too close to see).
+    obstacle segmented as floor) or blind (too close to see). With ``keep_m``, a point the body already
+    stands nearer than ``half_width_m`` to (a stop made in a pocket: lab seed 3 stood 0.26 m from a
+    cabinet's point, inside every way out's band) stops only a drive that would bring it nearer than
+    now less ``CLOSER_M``, and never nearer than ``keep_m``: a way out past it is not blocked.
 
     Returns:
-        Metres along the heading to the nearest such point; inf if none.
+        Metres along the heading to the nearest such point (with ``keep_m``, for a point the body stands
+        that near, where it would come nearer than allowed, plus ``half_width_m``); inf if none.
     """
     best = math.inf
     direction = pose.yaw_rad + heading_rad
@@ -114,9 +119,19 @@ def contact_distance_m(contacts: list[Point], pose: Pose2D, heading_rad: float, 
     for x, y in contacts:
         dx, dy = x - pose.x_m, y - pose.y_m
         along, across = dx * cos_h + dy * sin_h, abs(-dx * sin_h + dy * cos_h)
-        if along > 0.0 and across <= half_width_m:
+        if along <= 0.0 or across > half_width_m:
+            continue
+        near = math.hypot(dx, dy)
+        if keep_m is None or near >= half_width_m:
             best = min(best, along)
+            continue
+        kept = max(near - CLOSER_M, keep_m)  # inside its clearance already: no nearer than now (less a little)
+        if across < kept:
+            best = min(best, along - math.sqrt(kept * kept - across * across) + half_width_m)
     return best
+
+
+CLOSER_M = 0.02  # a point the body stands inside the clearance of may come this much nearer (contact_distance_m)
 
 
 @dataclass(slots=True)

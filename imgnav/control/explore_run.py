@@ -36,6 +36,7 @@ class ExplorePolicy(StrEnum):
     FRONTIER = "frontier"  # [S08] Alg. 1
     RANDOM = "random"  # [M07] III-A
 
+_NEW_PLACE_M = 0.10  # a stop this far from the one before is at a new place (ExploreRun.obstacles)
 _STILL_RAD = math.radians(2.0)  # a robot turned less than this since its last move still faces as it drove
 
 
@@ -88,7 +89,8 @@ class ExploreRun:
         self.odometry_m = 0.0
         self.collisions = 0
         self.contacts: list[Point] = []  # odometry-frame points where the bump sensor fired
-        self.seen: list[tuple[int, Point]] = []  # odometry-frame obstacle points drive checks saw, with len(stops) then
+        self.seen: list[tuple[int, Point]] = []  # odometry-frame obstacle points drive checks saw, with places then
+        self.places = 0  # stops made so far at a new place (_NEW_PLACE_M from the stop before)
         self.looks: list[Frame] = []  # the drive checks' views since the last stop
         self.stuck = False  # it gave up open frontiers no driven leg led to
 
@@ -115,6 +117,9 @@ class ExploreRun:
             self.driven.add(key)
             if same_place:
                 self.same_place.add(key)
+        new_place = previous is None or math.hypot(obs.odom.x_m - previous.odom.x_m,
+                                                   obs.odom.y_m - previous.odom.y_m) >= _NEW_PLACE_M  # fmt: skip
+        self.places += int(new_place)
         record = ExploreStop(node, obs, self.travelled_m, opened, tuple(self.looks))
         self.looks.clear()
         self.stops.append(record)
@@ -179,19 +184,27 @@ class ExploreRun:
         e = self.params.explore
         half = e.robot_radius_m + e.clearance_m
         free = free_distance_m(observation.polar, bearing_rad, half, self.book.seen_m, self.book.near_m)
-        felt = contact_distance_m(self.obstacles(), observation.odom, bearing_rad, half)
+        felt = contact_distance_m(self.obstacles(), observation.odom, bearing_rad, half, self.keep_m)
         return min(free, felt) - half
+
+    @property
+    def keep_m(self) -> float:
+        """How near a drive may bring the body to a point it already stands inside the clearance of
+        (:func:`contact_distance_m`): the radius and half the clearance."""
+        return self.params.explore.robot_radius_m + self.params.explore.clearance_m / 2.0
 
     def obstacles(self) -> list[Point]:
         """What bounds a drive besides the plot: every felt bump, and the obstacle points the drive checks saw
-        since the stop before this one (``explore.seen_obstacle_stops``).
+        since the stop before this one (``explore.seen_obstacle_stops``; a stop within ``_NEW_PLACE_M`` of
+        the one before, where a route broke off, counts as none: lab seed 3 stood in a pocket for three revisits, forgot
+        the cabinet a check had seen, and crept into it).
 
         A check stops its drive radius and clearance short of the point it saw, but the point's range is
         a parallax estimate: corridor-t's wall lay 0.04 m nearer, and the stop ended 0.06 m from it. The
         next drive's own check starts with a creep, which there touched the wall. Kept only a short
         while, since a false point would block free floor for good and drift moves old ones.
         """
-        recent = len(self.stops) - self.params.explore.seen_obstacle_stops + 1
+        recent = self.places - self.params.explore.seen_obstacle_stops + 1
         return self.contacts + [point for made, point in self.seen if made >= recent]
 
     def look_ahead(self) -> float:
@@ -242,7 +255,7 @@ class ExploreRun:
         leg, checked as a frontier step is (:func:`check_drive`).
         """
         half = self.book.clearance_m
-        felt = contact_distance_m(self.obstacles(), self.robot.odometry(), 0.0, half) - half
+        felt = contact_distance_m(self.obstacles(), self.robot.odometry(), 0.0, half, self.keep_m) - half
         if felt < distance_m:
             return CheckResult(max(felt, 0.0), 0.0, False)
         return self.look(distance_m, creep_m, unknown)
@@ -260,7 +273,7 @@ class ExploreRun:
     def _kept(self, result: CheckResult) -> CheckResult:
         """A check's views kept for the stop's record, its obstacle points for later drives."""
         self.looks.extend(result.views)
-        self.seen.extend((len(self.stops), point) for point in result.obstacles)
+        self.seen.extend((self.places, point) for point in result.obstacles)
         return result
 
     def ahead_of(self, pose: Pose2D) -> float:

@@ -329,8 +329,8 @@ def test_seen_points_bound_the_drives_of_two_stops_then_are_forgotten() -> None:
     run = ExploreRun(AnchoredRobot(sim), Params(), sim.camera_height_m)
     run.seen.append((0, (2.0, 1.5)))  # seen before the first stop (made on the way to it)
     assert (2.0, 1.5) in run.obstacles()
-    run.stops.append(None)  # type: ignore[arg-type]  # (the stops' count is all obstacles() reads)
+    run.places += 1  # (the count of stops at new places is all obstacles() reads)
     assert (2.0, 1.5) in run.obstacles()  # the stop the drive that saw it led to
-    run.stops.append(None)  # type: ignore[arg-type]
+    run.places += 1
     assert (2.0, 1.5) not in run.obstacles()
 
