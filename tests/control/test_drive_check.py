@@ -126,9 +126,10 @@ def test_a_step_whose_floor_colours_end_inside_the_creep_does_not_creep(oak: Flo
     assert clear.crept_m == 0.1 and clear.free_m > 0.35  # open floor: it creeps and looks as before
 
 
-def _backing() -> Params:
-    """Parameters with the backing check on (``explore.check_back_within_rad``, 60 deg; off by default)."""
-    explore = dataclasses.replace(Params().explore, check_back_within_rad=math.radians(60.0))
+def _backing(within_deg: float = 60.0, before_turn: bool = True) -> Params:
+    """Parameters with the backing check (``explore.check_back_within_rad``, the default 60 deg; negative: off)."""
+    explore = dataclasses.replace(Params().explore, check_back_within_rad=math.radians(within_deg),
+                                  check_back_before_turn=before_turn)  # fmt: skip
     return dataclasses.replace(Params(), explore=explore)
 
 
@@ -173,15 +174,9 @@ def test_a_check_that_backs_the_way_it_came_finds_open_floor_as_one_that_creeps_
 
 def test_straight_on_the_run_s_check_creeps_forwards_and_turned_off_it_backs() -> None:
     for params, turn_deg, backed in ((_backing(), 10.0, 0.0), (_backing(), 40.0, 0.1), (_backing(), 70.0, 0.0),
-                                     (Params(), 40.0, 0.0)):  # (from, within; off by default)  # fmt: skip
+                                     (Params(), 40.0, 0.1), (_backing(-1.0), 40.0, 0.0)):  # fmt: skip
         sim, robot = _arrived("lab", Pose2D(5.0, 2.0, 0.0), 0.5, turn_deg)
         assert ExploreRun(robot, params, sim.camera_height_m).check(0.4, 0.1).backed_m == backed
-
-
-def _backing_before_turn() -> Params:
-    """:func:`_backing` with ``explore.check_back_before_turn``: a frontier step backs before it turns."""
-    explore = dataclasses.replace(_backing().explore, check_back_before_turn=True)
-    return dataclasses.replace(Params(), explore=explore)
 
 
 def test_a_check_before_the_turn_towards_a_wall_backs_with_the_camera_panned_and_never_turns(tiles: FloorModel
@@ -189,7 +184,7 @@ def test_a_check_before_the_turn_towards_a_wall_backs_with_the_camera_panned_and
     # lab seed 3's stop, 0.04 m from the south wall; the next step turns 36 deg towards it
     sim, robot = _arrived("lab", Pose2D(1.04, 0.40, math.radians(-162.0)), 0.5, 0.0)
     stood = sim.true_pose
-    run = ExploreRun(robot, _backing_before_turn(), sim.camera_height_m)
+    run = ExploreRun(robot, _backing(), sim.camera_height_m)
     run.model = tiles
     result = run.check_before_turn(0.5, 0.1, math.radians(36.0))
     assert result is not None and result.backed_m == 0.1 and not result.bumped and sim.collisions == 0
@@ -214,12 +209,14 @@ def test_a_check_before_the_turn_finds_open_floor_as_the_check_after_it(tiles: F
 
 
 def test_the_check_backs_before_the_turn_only_straight_from_a_drive_and_turning_from_to_within() -> None:
-    for params, turned_deg, turn_deg, backs in ((_backing_before_turn(), 0.0, 40.0, True),
-                                                (_backing_before_turn(), 0.0, -40.0, True),
-                                                (_backing_before_turn(), 0.0, 10.0, False),
-                                                (_backing_before_turn(), 0.0, 70.0, False),
-                                                (_backing_before_turn(), 20.0, 20.0, False),  # turned already
-                                                (_backing(), 0.0, 40.0, False)):  # fmt: skip
+    for params, turned_deg, turn_deg, backs in ((_backing(), 0.0, 40.0, True),
+                                                (_backing(), 0.0, -40.0, True),
+                                                (_backing(), 0.0, 10.0, False),
+                                                (_backing(), 0.0, 70.0, False),
+                                                (_backing(), 20.0, 20.0, False),  # turned already
+                                                (_backing(before_turn=False), 0.0, 40.0, False),
+                                                (_backing(-1.0), 0.0, 40.0, False),
+                                                (Params(), 0.0, 40.0, True)):  # (the default)  # fmt: skip
         sim, robot = _arrived("lab", Pose2D(5.0, 2.0, 0.0), 0.5, turned_deg)
         result = ExploreRun(robot, params, sim.camera_height_m).check_before_turn(0.4, 0.1, math.radians(turn_deg))
         assert (result is not None) == backs
@@ -334,3 +331,18 @@ def test_seen_points_bound_the_drives_of_two_stops_then_are_forgotten() -> None:
     run.places += 1
     assert (2.0, 1.5) not in run.obstacles()
 
+
+def test_a_stop_made_where_the_last_one_was_does_not_age_the_seen_points() -> None:
+    # lab seed 3 stood in a pocket for three revisits, forgot the cabinet its check had seen, and crept into it
+    sim = SimRobot(load_world("lab"), start=Pose2D(5.0, 2.0, 0.0), seed=0)
+    run = ExploreRun(AnchoredRobot(sim), Params(), sim.camera_height_m)
+    run.stop(None)
+    run.seen.append((run.places, (5.6, 2.0)))
+    for _ in range(3):
+        run.stop(0, same_place=True)  # revisits, not a centimetre away
+    assert (5.6, 2.0) in run.obstacles() and run.places == 1
+    run.move(0.2)
+    run.stop(0)
+    run.move(0.2)
+    run.stop(len(run.stops) - 1)  # two new places since
+    assert (5.6, 2.0) not in run.obstacles() and run.places == 3

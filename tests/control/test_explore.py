@@ -12,7 +12,14 @@ from synthetic import box_world
 from imgnav.adapters.world_files import load_world
 from imgnav.control.anchor import AnchoredRobot
 from imgnav.control.explore import ExploreEnd, ExplorePolicy, _stop_where_broken_off, explore, servo_route
-from imgnav.control.explore_frontier import free_distance_m, near_range_m, range_at, seen_range_m
+from imgnav.control.explore_frontier import (
+    CLOSER_M,
+    contact_distance_m,
+    free_distance_m,
+    near_range_m,
+    range_at,
+    seen_range_m,
+)
 from imgnav.control.explore_run import ExploreRun
 from imgnav.control.robot import SimRobot
 from imgnav.errors import ConfigError, InputError
@@ -93,6 +100,25 @@ def test_seen_range_and_free_distance_hand_cases() -> None:
     assert math.isnan(range_at(polar, math.radians(90.0)))
     free = PolarRange(-1.0, 0.01, np.full(200, np.inf, np.float32), 10.0)
     assert free_distance_m(free, 0.0, 0.3, 2.0) == pytest.approx(2.0 * math.cos(math.asin(0.15)), abs=0.01)
+
+
+def test_a_point_the_body_stands_inside_the_clearance_of_blocks_only_drives_that_come_nearer() -> None:
+    # lab seed 3's pocket: a cabinet's point 0.262 m from the centre (radius 0.2 + clearance 0.1 = 0.3),
+    # 0.254 m across the way out: every way out's band held it
+    here, half, keep = Pose2D(0.0, 0.0, 0.0), 0.3, 0.25
+    point = [(0.064, 0.254)]
+    assert contact_distance_m(point, here, 0.0, half) == pytest.approx(0.064)  # less half: blocked
+    assert contact_distance_m(point, here, 0.0, half, keep) == math.inf  # it comes 0.008 m nearer: allowed
+    towards = math.atan2(0.254, 0.064)
+    near = math.hypot(0.064, 0.254)
+    ahead = contact_distance_m(point, here, towards, half, keep) - half  # straight at it: no nearer than keep
+    assert ahead == pytest.approx(near - keep, abs=1e-9)
+    edge = [(0.29, 0.0)]  # just inside the clearance, straight ahead: CLOSER_M nearer
+    assert contact_distance_m(edge, here, 0.0, half, keep) - half == pytest.approx(CLOSER_M, abs=1e-9)
+    beside = [(0.05, 0.21)]  # nearer than keep already: no nearer at all
+    assert contact_distance_m(beside, here, 0.0, half, keep) - half < 0.0
+    far = [(0.5, 0.1)]  # outside the clearance: as without keep
+    assert contact_distance_m(far, here, 0.0, half, keep) == contact_distance_m(far, here, 0.0, half) == 0.5
 
 
 def test_a_blocked_bin_beside_the_drive_stops_it_at_the_views_near_edge() -> None:
