@@ -174,6 +174,7 @@ def test_the_essential_matrix_s_turn_between_stops_keeps_the_heading_the_wheels_
 
 def test_a_run_whose_open_frontiers_no_route_reaches_ends_no_route(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr("imgnav.control.explore._plan", lambda run, node, targets: None)  # no leg leads anywhere
+    monkeypatch.setattr("imgnav.control.explore._straight_at_nearest", lambda run, here: None)  # nor a straight step
     robot = SimRobot(box_world(size_m=2.0), start=Pose2D(0.6, 1.0, 0.0), seed=0)
     result = explore(robot, _params(60), ExplorePolicy.FRONTIER, camera_height_m=robot.camera_height_m)
     assert result.reason is ExploreEnd.NO_ROUTE  # frontiers were open elsewhere: given up, not explored
