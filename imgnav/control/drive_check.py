@@ -87,9 +87,7 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
         view's floor colours end in the drive's band; with the obstacle points that cut it, which a
         later drive keeps clear of (:meth:`imgnav.control.explore_run.ExploreRun.allowed_m`).
     """
-    cap, e = params.capture, params.explore
-    steep = (unknown or e.check_near_on_routes) and e.check_near_tilt_rad > 0.0
-    tilts = (cap.floor_tilt_rad, e.check_near_tilt_rad) if steep else (cap.floor_tilt_rad,)
+    e, tilts = params.explore, _tilts(params, unknown)
     before, start = [robot.capture(0.0, tilt) for tilt in tilts], robot.odometry()
     half = e.robot_radius_m + e.clearance_m
     if unknown and model is not None and e.check_colour_before_creep and back_turn_rad is None:
@@ -137,9 +135,7 @@ def check_drive_before_turn(robot: Robot, model: FloorModel | None, params: Para
     Returns:
         As :func:`check_drive`, the rest of the drive measured from where the robot stands after it.
     """
-    cap, e = params.capture, params.explore
-    steep = (unknown or e.check_near_on_routes) and e.check_near_tilt_rad > 0.0
-    tilts = (cap.floor_tilt_rad, e.check_near_tilt_rad) if steep else (cap.floor_tilt_rad,)
+    tilts = _tilts(params, unknown)
     before, start = [robot.capture(turn_rad, tilt) for tilt in tilts], robot.odometry()
     if robot.move(-creep_m).bumped:
         return CheckResult(0.0, -creep_m, True, tuple(before))
@@ -152,6 +148,14 @@ def check_drive_before_turn(robot: Robot, model: FloorModel | None, params: Para
     free, points = _judge(robot, model, params, camera_height_m, (before, now), tilts, (turn_rad, turn_rad),
                           start.relative_to(crept), start, turn_rad, (ahead, rest), unknown)  # fmt: skip
     return CheckResult(free, distance_m - rest, False, (*before, *now), tuple(points), creep_m)
+
+
+def _tilts(params: Params, unknown: bool) -> tuple[float, ...]:
+    """A check's view tilts: the floor tilt, and the steep one on a step into the unknown (on route legs too
+    with ``explore.check_near_on_routes``)."""
+    cap, e = params.capture, params.explore
+    steep = (unknown or e.check_near_on_routes) and e.check_near_tilt_rad > 0.0
+    return (cap.floor_tilt_rad, e.check_near_tilt_rad) if steep else (cap.floor_tilt_rad,)
 
 
 def _judge(robot: Robot, model: FloorModel | None, params: Params, camera_height_m: float,
