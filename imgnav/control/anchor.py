@@ -75,16 +75,15 @@ class AnchoredRobot:
     def move(self, distance_m: float) -> Motion:
         start = self.robot.odometry()
         motion = self.robot.move(distance_m)
-        went_on = self.last_move is not None and _straight_on(self.last_move, start)
-        if distance_m < 0.0 and self.last_move is not None and went_on:  # ...and not back past its start
-            a, b = self.last_move
-            went_on = math.hypot(b.x_m - a.x_m, b.y_m - a.y_m) > -distance_m + _HERE_M
-        if motion.bumped or distance_m == 0.0 or (distance_m < 0.0 and not went_on):
+        last = self.last_move if self.last_move is not None and _straight_on(self.last_move, start) else None
+        now = self.robot.odometry()
+        if motion.bumped or distance_m == 0.0:
             self.last_move = None
-        elif distance_m < 0.0 and self.last_move is not None:  # backing along it (a check's creep) shortens it
-            self.last_move = (self.last_move[0], self.robot.odometry())
-        else:  # a move straight on from where the last one ended (a creep, then the drive) lengthens it
-            self.last_move = (self.last_move[0] if self.last_move and went_on else start, self.robot.odometry())
+        elif distance_m > 0.0:  # straight on from where the last one ended (a creep, then the drive) lengthens it
+            self.last_move = (last[0] if last else start, now)
+        else:  # backing along it (a check's creep) shortens it; backing elsewhere, or past its start, ends it
+            left = -1.0 if last is None else math.hypot(last[1].x_m - last[0].x_m, last[1].y_m - last[0].y_m)
+            self.last_move = (last[0], now) if last is not None and left > -distance_m + _HERE_M else None
         return Motion(self._mapped(motion.odom), motion.bumped)
 
     def turn_since_move(self, within_rad: float, length_m: float) -> float | None:

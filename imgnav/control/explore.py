@@ -29,7 +29,7 @@ from imgnav.control.explore_route import (
     follow_route,
     servo_route,
 )
-from imgnav.control.explore_run import ExploreEnd, ExplorePolicy, ExploreResult, ExploreRun, ExploreStop
+from imgnav.control.explore_run import SAME_PLACE_M, ExploreEnd, ExplorePolicy, ExploreResult, ExploreRun, ExploreStop
 from imgnav.control.robot import Robot
 from imgnav.control.servo_geometry import wrap
 from imgnav.errors import ConfigError, NoRouteError
@@ -42,7 +42,6 @@ OnStop = Callable[[ExploreStop, int], None]  # each stop as it is made, with the
 MAX_BLOCKED = 3  # a frontier the robot was blocked towards from this many nodes is given up
 MAX_LEG_FAILURES = 2  # a driven leg a route failed on this many times is planned over only when nothing else
 # leads where the robot must go (a corridor's chain of legs has no way round), and never after twice as many
-SAME_PLACE_M = 0.10  # a route broken off this near a node's place stops there (a revisit); farther, it is a new place
 
 
 def _try_frontier(run: ExploreRun, here: ExploreStop, frontier: TrackedFrontier) -> ExploreStop | None:

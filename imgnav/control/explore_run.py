@@ -36,7 +36,8 @@ class ExplorePolicy(StrEnum):
     FRONTIER = "frontier"  # [S08] Alg. 1
     RANDOM = "random"  # [M07] III-A
 
-_NEW_PLACE_M = 0.10  # a stop this far from the one before is at a new place (ExploreRun.obstacles)
+SAME_PLACE_M = 0.10  # a stop this near a place is made there: a route broken off this near a node's place is a
+# revisit (explore._stop_where_broken_off), a stop this near the one before is at no new place (ExploreRun.obstacles)
 _STILL_RAD = math.radians(2.0)  # a robot turned less than this since its last move still faces as it drove
 
 
@@ -90,7 +91,7 @@ class ExploreRun:
         self.collisions = 0
         self.contacts: list[Point] = []  # odometry-frame points where the bump sensor fired
         self.seen: list[tuple[int, Point]] = []  # odometry-frame obstacle points drive checks saw, with places then
-        self.places = 0  # stops made so far at a new place (_NEW_PLACE_M from the stop before)
+        self.places = 0  # stops made so far at a new place (SAME_PLACE_M or more from the stop before)
         self.looks: list[Frame] = []  # the drive checks' views since the last stop
         self.stuck = False  # it gave up open frontiers no driven leg led to
 
@@ -118,7 +119,7 @@ class ExploreRun:
             if same_place:
                 self.same_place.add(key)
         new_place = previous is None or math.hypot(obs.odom.x_m - previous.odom.x_m,
-                                                   obs.odom.y_m - previous.odom.y_m) >= _NEW_PLACE_M  # fmt: skip
+                                                   obs.odom.y_m - previous.odom.y_m) >= SAME_PLACE_M  # fmt: skip
         self.places += int(new_place)
         record = ExploreStop(node, obs, self.travelled_m, opened, tuple(self.looks))
         self.looks.clear()
@@ -195,9 +196,9 @@ class ExploreRun:
 
     def obstacles(self) -> list[Point]:
         """What bounds a drive besides the plot: every felt bump, and the obstacle points the drive checks saw
-        since the stop before this one (``explore.seen_obstacle_stops``; a stop within ``_NEW_PLACE_M`` of
-        the one before, where a route broke off, counts as none: lab seed 3 stood in a pocket for three revisits, forgot
-        the cabinet a check had seen, and crept into it).
+        since the stop before this one (``explore.seen_obstacle_stops``; a stop within ``SAME_PLACE_M`` of
+        the one before, where a route broke off, counts as none: lab seed 3 stood in a pocket for three
+        revisits, forgot the cabinet a check had seen, and crept into it).
 
         A check stops its drive radius and clearance short of the point it saw, but the point's range is
         a parallax estimate: corridor-t's wall lay 0.04 m nearer, and the stop ended 0.06 m from it. The
@@ -290,4 +291,4 @@ class ExploreRun:
         return ExploreResult(self.graph, tuple(self.stops), self.travelled_m, self.collisions, reason, policy)
 
 
-__all__ = ["ExploreEnd", "ExplorePolicy", "ExploreResult", "ExploreRun", "ExploreStop"]
+__all__ = ["SAME_PLACE_M", "ExploreEnd", "ExplorePolicy", "ExploreResult", "ExploreRun", "ExploreStop"]
