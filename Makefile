@@ -11,7 +11,7 @@ export PYTHONHASHSEED := 0
 export OMP_NUM_THREADS := 1
 export OPENBLAS_NUM_THREADS := 1
 
-.PHONY: install test lint typecheck contracts pytest demo bench sample-runs pictures m07-fig7 clean
+.PHONY: floor-model install test lint typecheck contracts pytest demo bench sample-runs pictures m07-fig7 clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -22,7 +22,7 @@ $(STAMP): pyproject.toml
 install: $(STAMP)
 
 lint: $(STAMP)
-	$(BIN)/ruff check imgnav cli tests benchmarks sample_runs docs
+	$(BIN)/ruff check imgnav cli tests benchmarks sample_runs docs training
 
 typecheck: $(STAMP)
 	$(BIN)/mypy
@@ -68,6 +68,30 @@ pictures: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run.py
+
+# the learned floor model (docs/floor-model.md): renders randomised simulator rooms, fine-tunes
+# EfficientNet-Lite0 on them, exports imgnav/perception/models/floor.onnx and writes the model card.
+# Its own venv with torch (a large wheel), never installed by `make test` or `make demo`.
+# About 20 minutes on 2 cores; FLOOR_EPOCHS / FLOOR_TRAIN shrink it for a quick check.
+TRAIN_VENV  := .venv-train
+TRAIN_STAMP := $(TRAIN_VENV)/.installed-stamp
+FLOOR_DATA  ?= out/floor-data
+FLOOR_TRAIN ?= 8000
+FLOOR_VAL   ?= 600
+FLOOR_EPOCHS ?= 6
+FLOOR_MODEL ?= imgnav/perception/models/floor.onnx
+$(TRAIN_STAMP): pyproject.toml
+	$(PYTHON) -m venv $(TRAIN_VENV)
+	$(TRAIN_VENV)/bin/python -m pip install --quiet --upgrade pip
+	$(TRAIN_VENV)/bin/python -m pip install --quiet -e '.[train]'
+	touch $(TRAIN_STAMP)
+
+floor-model: $(TRAIN_STAMP) $(STAMP)
+	$(TRAIN_VENV)/bin/python training/floor/make_data.py --split val --count $(FLOOR_VAL) -o $(FLOOR_DATA)
+	$(TRAIN_VENV)/bin/python training/floor/make_data.py --split train --count $(FLOOR_TRAIN) -o $(FLOOR_DATA)
+	$(TRAIN_VENV)/bin/python -W ignore training/floor/train.py --data $(FLOOR_DATA) --epochs $(FLOOR_EPOCHS) \
+		--threads 2 -o $(FLOOR_MODEL)
+	$(BIN)/python training/floor/model_card.py --model $(FLOOR_MODEL) -o docs/floor-model.md
 
 clean:
 	rm -rf $(VENV) build *.egg-info .mypy_cache .ruff_cache .pytest_cache

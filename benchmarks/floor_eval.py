@@ -163,35 +163,35 @@ def ablation_variants() -> dict[str, tuple[FloorMethod, FloorParams]]:
     r = dataclasses.replace
     return {
         "s08 (paper)": (FloorMethod.S08, base),
-        "default (all)": (FloorMethod.DEFAULT, base),
-        " - background model (uniform)": (FloorMethod.DEFAULT, r(base, background_weight=1.0)),
-        " - position prior": (FloorMethod.DEFAULT, r(base, prior_strength=0.0)),
-        " + refit pass": (FloorMethod.DEFAULT, r(base, refit=True)),
-        " - connectivity to seed": (FloorMethod.DEFAULT, r(base, keep_connected=False)),
-        " - first-view edge cue": (FloorMethod.DEFAULT, r(base, first_view_edge_penalty=0.0)),
-        " edge cue: keep short edge fragments": (FloorMethod.DEFAULT, r(base, edge_min_width_px=1)),
-        " + background above first edge": (FloorMethod.DEFAULT, r(base, first_view_background_above_edge=True)),
-        " - edge-bounded growth": (FloorMethod.DEFAULT, r(base, first_view_grow_edge_max=0.0)),
-        " growth on every frame": (FloorMethod.DEFAULT, r(base, grow_edge_max=base.first_view_grow_edge_max)),
-        " edge cue on every frame": (FloorMethod.DEFAULT, r(base, edge_penalty=base.first_view_edge_penalty)),
-        " Canny 50/150 -> 80/200": (FloorMethod.DEFAULT, r(base, edge_canny_low=80.0, edge_canny_high=200.0)),
-        " first view: no GrabCut": (FloorMethod.DEFAULT, r(base, first_view_grabcut_iterations=0)),
+        "default (all)": (FloorMethod.CLASSICAL, base),
+        " - background model (uniform)": (FloorMethod.CLASSICAL, r(base, background_weight=1.0)),
+        " - position prior": (FloorMethod.CLASSICAL, r(base, prior_strength=0.0)),
+        " + refit pass": (FloorMethod.CLASSICAL, r(base, refit=True)),
+        " - connectivity to seed": (FloorMethod.CLASSICAL, r(base, keep_connected=False)),
+        " - first-view edge cue": (FloorMethod.CLASSICAL, r(base, first_view_edge_penalty=0.0)),
+        " edge cue: keep short edge fragments": (FloorMethod.CLASSICAL, r(base, edge_min_width_px=1)),
+        " + background above first edge": (FloorMethod.CLASSICAL, r(base, first_view_background_above_edge=True)),
+        " - edge-bounded growth": (FloorMethod.CLASSICAL, r(base, first_view_grow_edge_max=0.0)),
+        " growth on every frame": (FloorMethod.CLASSICAL, r(base, grow_edge_max=base.first_view_grow_edge_max)),
+        " edge cue on every frame": (FloorMethod.CLASSICAL, r(base, edge_penalty=base.first_view_edge_penalty)),
+        " Canny 50/150 -> 80/200": (FloorMethod.CLASSICAL, r(base, edge_canny_low=80.0, edge_canny_high=200.0)),
+        " first view: no GrabCut": (FloorMethod.CLASSICAL, r(base, first_view_grabcut_iterations=0)),
         " first view: GrabCut 1 it @ 96 px": (
-            FloorMethod.DEFAULT,
+            FloorMethod.CLASSICAL,
             r(base, first_view_grabcut_iterations=1, first_view_grabcut_width_px=96),
         ),
-        " first view: position prior 1": (FloorMethod.DEFAULT, r(base, first_view_prior_strength=1.0)),
+        " first view: position prior 1": (FloorMethod.CLASSICAL, r(base, first_view_prior_strength=1.0)),
         " later frames: + GrabCut 1 it @ 64 px": (
-            FloorMethod.DEFAULT,
+            FloorMethod.CLASSICAL,
             r(base, grabcut_iterations=1, grabcut_width_px=64),
         ),
-        " - closing": (FloorMethod.DEFAULT, r(base, close_px=0)),
-        " - hole filling": (FloorMethod.DEFAULT, r(base, hole_max_fraction=0.0)),
-        " - histogram smoothing": (FloorMethod.DEFAULT, r(base, smooth_histograms=False)),
-        " + texture cue": (FloorMethod.DEFAULT, r(base, use_texture=True)),
-        " SLIC -> graph superpixels": (FloorMethod.DEFAULT, r(base, default_superpixels=SuperpixelAlgorithm.GRAPH)),
-        " SLIC -> SEEDS superpixels": (FloorMethod.DEFAULT, r(base, default_superpixels=SuperpixelAlgorithm.SEEDS)),
-        " work width 160 -> 320": (FloorMethod.DEFAULT, r(base, work_width_px=320)),
+        " - closing": (FloorMethod.CLASSICAL, r(base, close_px=0)),
+        " - hole filling": (FloorMethod.CLASSICAL, r(base, hole_max_fraction=0.0)),
+        " - histogram smoothing": (FloorMethod.CLASSICAL, r(base, smooth_histograms=False)),
+        " + texture cue": (FloorMethod.CLASSICAL, r(base, use_texture=True)),
+        " SLIC -> graph superpixels": (FloorMethod.CLASSICAL, r(base, default_superpixels=SuperpixelAlgorithm.GRAPH)),
+        " SLIC -> SEEDS superpixels": (FloorMethod.CLASSICAL, r(base, default_superpixels=SuperpixelAlgorithm.SEEDS)),
+        " work width 160 -> 320": (FloorMethod.CLASSICAL, r(base, work_width_px=320)),
     }
 
 
@@ -227,7 +227,7 @@ def main() -> None:
     cv2.setNumThreads(1)
     dev, runs = load_floor_dev(), load_runs()
     if args.worst:
-        write_worst(dev, args.worst, FloorMethod.DEFAULT)
+        write_worst(dev, args.worst, FloorMethod.CLASSICAL)
     elif args.ablation:
         variants_table(dev, runs, ablation_variants())
     elif args.superpixels:

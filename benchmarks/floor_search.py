@@ -70,7 +70,7 @@ def first_view_ms(data: Data, params: FloorParams, size: tuple[int, int]) -> flo
     frames = [cv2.resize(image, size, interpolation=cv2.INTER_AREA) for _, image, _ in data[::3]]
     start = time.perf_counter()
     for frame in frames:
-        segment_floor(frame, None, params, FloorMethod.DEFAULT)
+        segment_floor(frame, None, params, FloorMethod.CLASSICAL)
     return 1000.0 * (time.perf_counter() - start) / len(frames)
 
 
@@ -84,7 +84,7 @@ def report(name: str, params: FloorParams, dev: Data, runs: dict[str, list[tuple
     per_clip = {
         clip: score([d for d in dev if clip_of(d[0]) == clip], params) for clip in sorted({clip_of(d[0]) for d in dev})
     }
-    sim = eval_runs(runs, FloorMethod.DEFAULT, params)
+    sim = eval_runs(runs, FloorMethod.CLASSICAL, params)
     t640, t320 = first_view_ms(dev, params, (640, 480)), first_view_ms(dev, params, (320, 240))
     print(f"\n{name}: {knobs(params)}")
     print(f"  fold A {score(fold_a, params):.3f}  fold B {score(fold_b, params):.3f}  all {score(dev, params):.3f}")

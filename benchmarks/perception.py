@@ -1,11 +1,16 @@
-"""Perception speed: segment + horizons + frontiers per frame, medians, one core.
+"""Perception speed: segment + horizons + frontiers per frame, medians, one core; peak memory.
 
-Targets (issue 4): <= 33 ms per 640x480 frame and <= 10 ms per 320x240 frame. Frames are the
-floor views of the lab-teach sample run (scaled up for 640x480); the ratio is against 320x240.
+Targets: the learned floor (issue 21) <= 25 ms per 320x240 frame and <= 40 ms per 640x480 frame,
+printed beside the classical method (issue 4: <= 10 and <= 33 ms). Frames are the floor views of
+the lab-teach sample run (scaled up for 640x480). The ratio of a learned row is against the
+classical row of the same size; of a classical or s08 640x480 row, against its 320x240 row. The
+peak rows run each method alone in a fresh process and report its peak resident memory (MB).
 """
 
 from __future__ import annotations
 
+import multiprocessing
+import resource
 import time
 from pathlib import Path
 
@@ -53,18 +58,41 @@ def _median_ms(frames: list[Frame], factor: int, method: FloorMethod, first_view
     return 1000.0 * float(np.median(times[3:]))  # the first frames warm caches
 
 
+def _frames() -> list[Frame]:
+    return [f for f in open_session(RUN).frames() if f.head is not None and f.head.tilt_rad > 0.1][:60]
+
+
+def _peak_mb(method: FloorMethod) -> float:
+    """Peak resident memory (MB) of a process that perceives the frames at 640x480 with ``method``."""
+    cv2.setNumThreads(1)
+    _median_ms(_frames()[:20], 2, method)
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
 def rows() -> list[Row]:
     cv2.setNumThreads(1)
-    frames = [f for f in open_session(RUN).frames() if f.head is not None and f.head.tilt_rad > 0.1][:60]
+    frames = _frames()
     out: list[Row] = []
-    for method in (FloorMethod.DEFAULT, FloorMethod.S08):
+    classical = (_median_ms(frames, 1, FloorMethod.CLASSICAL), _median_ms(frames, 2, FloorMethod.CLASSICAL))
+    learned = (_median_ms(frames, 1, FloorMethod.LEARNED), _median_ms(frames, 2, FloorMethod.LEARNED))
+    for i, (size, target) in enumerate((("320x240", 25), ("640x480", 40))):
+        out.append((f"perceive {size} learned", f"median ms/frame <= {target}, vs classical", learned[i],
+                    learned[i] / classical[i]))
+    peaks = {}
+    for method in (FloorMethod.CLASSICAL, FloorMethod.LEARNED):
+        with multiprocessing.get_context("spawn").Pool(1) as pool:  # a fresh process each: its own peak
+            peaks[method] = pool.apply(_peak_mb, (method,))
+    out.append(("peak memory learned", "MB resident, vs classical", peaks[FloorMethod.LEARNED],
+                peaks[FloorMethod.LEARNED] / peaks[FloorMethod.CLASSICAL]))  # fmt: skip
+    for method in (FloorMethod.CLASSICAL, FloorMethod.S08):
         small = _median_ms(frames, 1, method)
         big = _median_ms(frames, 2, method)
-        target_small, target_big = ("<= 10", "<= 33") if method is FloorMethod.DEFAULT else ("", "")
+        target_small, target_big = ("<= 10", "<= 33") if method is FloorMethod.CLASSICAL else ("", "")
         out.append((f"perceive 320x240 {method}", f"median ms/frame {target_small}".rstrip(), small, 1.0))
         out.append((f"perceive 640x480 {method}", f"median ms/frame {target_big}".rstrip(), big, big / small))
-    first_small = _median_ms(frames, 1, FloorMethod.DEFAULT, first_views=True)
-    first_big = _median_ms(frames, 2, FloorMethod.DEFAULT, first_views=True)
-    out.append(("first view 320x240 default", "no carried model, median ms/frame", first_small, 1.0))
-    out.append(("first view 640x480 default", "no carried model, median ms/frame", first_big, first_big / first_small))
+    first_small = _median_ms(frames, 1, FloorMethod.CLASSICAL, first_views=True)
+    first_big = _median_ms(frames, 2, FloorMethod.CLASSICAL, first_views=True)
+    out.append(("first view 320x240 classical", "no carried model, median ms/frame", first_small, 1.0))
+    out.append(("first view 640x480 classical", "no carried model, median ms/frame", first_big,
+                first_big / first_small))
     return out

@@ -32,7 +32,7 @@ from .progress import frame_counter, progress_bar
 from .render import out, print_json, print_problem
 
 app = typer.Typer(help="Score segmentation and horizons against ground truth.", no_args_is_help=True)
-Method = Annotated[FloorMethod, typer.Option("--method", help="Floor segmentation: default, or s08.")]
+Method = Annotated[FloorMethod, typer.Option("--method", help="Floor segmentation: learned, classical or s08.")]
 
 
 def _params(path: Path | None) -> Params:
@@ -58,7 +58,7 @@ def segment_command(
                                                           "expanded.")] = None,
     images: Annotated[Path | None, typer.Option("--images", help="Folder of photos (with --masks).")] = None,
     masks: Annotated[Path | None, typer.Option("--masks", help="Folder of masks NAME.png, 255 = floor.")] = None,
-    method: Method = FloorMethod.DEFAULT,
+    method: Method = FloorMethod.LEARNED,
     all_views: Annotated[bool, typer.Option("--all-views", help="Score zero-tilt views too.")] = False,
     worst: Annotated[int, typer.Option("--worst", help="Write overlays of the N worst frames.")] = 0,
     worst_dir: Annotated[Path, typer.Option("--worst-dir", help="Folder for those overlays.")] = Path("out/worst"),
@@ -93,7 +93,7 @@ def segment_command(
 def horizons_command(
     session: Annotated[Path, typer.Argument(help="A session with /ground_truth/range.")],
     robot: Annotated[Path | None, typer.Option("--robot", help="Robot profile TOML.")] = None,
-    method: Method = FloorMethod.DEFAULT,
+    method: Method = FloorMethod.LEARNED,
     near: Annotated[float, typer.Option("--near", help="Relative errors within this range, m.")] = 3.0,
     params: ParamsFile = None,
     json: JsonFlag = False,

@@ -36,7 +36,8 @@ Inputs = Annotated[
 OutDir = Annotated[
     Path, typer.Option("-o", "--output", help="Folder for the results, OUT/<input-stem>/ each.", show_default=False)
 ]
-Method = Annotated[FloorMethod, typer.Option("--method", help="Floor segmentation: default, or s08 (the paper's).")]
+Method = Annotated[FloorMethod, typer.Option("--method", help="Floor segmentation: learned (the network), classical "
+                                             "(colour and edges), or s08 (the paper's).")]
 Independent = Annotated[bool, typer.Option("--independent", help="A fresh floor model per frame (unrelated photos).")]
 ResultsMcap = Annotated[
     Path | None,
@@ -57,7 +58,7 @@ def _folder(output: Path, jobs: tuple[JobRow, ...]) -> Path:
 def segment_command(
     inputs: Inputs,
     output: OutDir,
-    method: Method = FloorMethod.DEFAULT,
+    method: Method = FloorMethod.LEARNED,
     independent: Independent = False,
     floor_views: Annotated[bool, typer.Option("--floor-views", help="Only frames with the head tilted down.")] = False,
     mcap: ResultsMcap = None,
@@ -87,7 +88,7 @@ def horizons_command(
     output: OutDir,
     robot: Annotated[Path | None, typer.Option("--robot", help="Robot profile TOML (camera height, tilt).")] = None,
     calib: Annotated[Path | None, typer.Option("--calib", help="Calibration for image inputs.")] = None,
-    method: Method = FloorMethod.DEFAULT,
+    method: Method = FloorMethod.LEARNED,
     independent: Independent = False,
     mcap: ResultsMcap = None,
     params: ParamsFile = None,

@@ -43,6 +43,14 @@ class SuperpixelAlgorithm(StrEnum):
     SCAN = "scan"  # ScanSegment
 
 
+class FloorMethod(StrEnum):
+    """Which floor segmentation method to run (``imgnav.perception.floor``)."""
+
+    LEARNED = "learned"  # a network trained on simulator renders (floor_learned.py); the default
+    CLASSICAL = "classical"  # S08 plus a background model, position prior, connectivity and clean-up
+    S08 = "s08"  # [S08] Sect. II-A as published
+
+
 @dataclass(frozen=True, slots=True)
 class FloorParams:
     """Floor segmentation constants; the paper's values are the defaults where [S08] gives them.
@@ -52,6 +60,11 @@ class FloorParams:
     citation were chosen on the simulator and checked on floor-dev (see benchmarks/floor_eval.py).
     """
 
+    # the method where a caller names none: explore, drive and the library's segment_floor(). The
+    # commands segment, horizons and eval default to learned; explore and drive stay classical until
+    # the closed loop is measured with the learned floor (issue 21, item 7): their drive checks
+    # read the colour model's histograms
+    method: FloorMethod = FloorMethod.CLASSICAL
     seed_bottom_width: float = 0.6  # [S08] II-A: trapezoid at the bottom of the first view (fraction of width)
     seed_top_width: float = 0.3  # its top edge, fraction of the image width
     seed_height: float = 0.2  # its height, fraction of the image height
@@ -77,6 +90,8 @@ class FloorParams:
     texture_var_ratio: float = 6.0  # [S08] II-A: intensity-variance ratio that is a "large difference"
     blocked_agreement: float = 0.35  # seed pixels the carried model calls floor below this: blocked ahead
     new_floor_agreement: float = 0.05  # ...unless the whole image agrees less than this: a new floor, re-learn
+    learned_model: str = ""  # learned method: ONNX floor model to run ("" = the one imgnav ships)
+    learned_threshold: float = 0.5  # learned method: floor where the network's probability exceeds this
     new_floor_frames: int = 1  # ...that many frames running (2 fixes the arena pen boards, delays floor changes)
     background_height: float = 0.2  # default method: background colours learned from this top band
     background_weight: float = 0.5  # default method: prior mass of the uniform part of the background model

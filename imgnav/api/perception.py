@@ -34,7 +34,7 @@ OnFrame = Callable[[str], None]  # called with each frame id as it is done
 class SegmentOptions:
     """How ``segment`` runs."""
 
-    method: FloorMethod = FloorMethod.DEFAULT
+    method: FloorMethod = FloorMethod.LEARNED
     params: Params = field(default_factory=Params)
     independent: bool = False  # start a fresh floor model for every frame (unrelated photos)
     floor_views_only: bool = False  # in sessions, only frames whose head is tilted down

@@ -183,12 +183,13 @@ def render_view(
         srgb += rng.normal(0.0, effects.noise_std, srgb.shape)
     h, w = camera.shape
     image = np.clip(srgb, 0, 255).astype(np.uint8).reshape(h, w, 3)[:, :, ::-1].copy()
-    image = _effects(image, effects)
+    image = apply_effects(image, effects)
     depth = (hits.r_m / hits.horizontal_norm).astype(np.float32).reshape(h, w)
     return View(image, (hits.kind == HitKind.FLOOR).reshape(h, w), depth, hits.kind.reshape(h, w))
 
 
-def _effects(image: NDArray[np.uint8], effects: SensorEffects) -> NDArray[np.uint8]:
+def apply_effects(image: NDArray[np.uint8], effects: SensorEffects) -> NDArray[np.uint8]:
+    """``image`` with the blur and JPEG round trip of ``effects`` (exposure and noise are applied in shading)."""
     out = image
     if effects.blur_sigma_px > 0:
         out = np.asarray(cv2.GaussianBlur(out, (0, 0), effects.blur_sigma_px), dtype=np.uint8)
@@ -224,4 +225,4 @@ def true_ranges(scene: Scene, pose: Pose2D, pan_rad: float, hfov_rad: float, cou
     return PolarRange(float(angles[0]), float(hfov_rad / max(count - 1, 1)), ranges, range_max_m)
 
 
-__all__ = ["SensorEffects", "View", "render_view", "true_ranges"]
+__all__ = ["SensorEffects", "View", "apply_effects", "render_view", "true_ranges"]

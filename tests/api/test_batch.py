@@ -90,8 +90,8 @@ def test_a_failed_job_leaves_no_stamp(tmp_path: Path) -> None:
 
 
 def test_params_digest_is_stable_and_sensitive() -> None:
-    a = SegmentOptions(FloorMethod.DEFAULT, Params())
-    assert params_digest(a) == params_digest(SegmentOptions(FloorMethod.DEFAULT, Params()))
+    a = SegmentOptions(FloorMethod.CLASSICAL, Params())
+    assert params_digest(a) == params_digest(SegmentOptions(FloorMethod.CLASSICAL, Params()))
     assert params_digest(a) != params_digest(SegmentOptions(FloorMethod.S08, Params()))
     assert params_digest(np.eye(3)) != params_digest(np.eye(3) * 2)
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 import pytest
-from cli_runner import imgnav
+from cli_runner import assert_one_error_line, imgnav
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 
@@ -111,3 +111,26 @@ def test_eval_horizons_on_a_session(run: Path) -> None:
     assert r.returncode == 0, r.stderr
     result = json.loads(r.stdout)
     assert result["stops"] == 2 and result["median_rel_error_near"] is not None
+
+
+@pytest.mark.parametrize("side", [1, 4])
+@pytest.mark.parametrize("method", ["learned", "classical", "s08"])
+def test_a_tiny_image_is_one_clear_line_not_a_crash(tmp_path: Path, side: int, method: str) -> None:
+    tiny = tmp_path / f"tiny{side}.png"
+    tiny.write_bytes(cv2.imencode(".png", np.full((side, side, 3), 128, np.uint8))[1].tobytes())
+    r = imgnav("segment", tiny, "-o", tmp_path / "out", "--method", method)
+    line = assert_one_error_line(r)
+    assert f"tiny{side}.png" in line and f"is {side}x{side} px" in line and "at least 32x32" in line
+
+
+@pytest.mark.parametrize("content", [b"", b"not an onnx model at all", None], ids=["empty", "garbage", "missing"])
+def test_a_corrupt_or_missing_floor_model_names_the_file_and_the_fix(tmp_path: Path, content: bytes | None) -> None:
+    model = tmp_path / "floor.onnx"
+    if content is not None:
+        model.write_bytes(content)
+    params = tmp_path / "params.toml"
+    params.write_text(f'[floor]\nlearned_model = "{model}"\n')
+    r = imgnav("segment", _photo(tmp_path / "room.png"), "-o", tmp_path / "out", "--params", params)
+    line = assert_one_error_line(r)
+    assert str(model) in line and "make floor-model" in line
+    assert not (tmp_path / "out" / "room" / "masks" / "room.png").exists()

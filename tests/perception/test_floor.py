@@ -74,12 +74,25 @@ def test_mask_has_the_input_shape(method: FloorMethod) -> None:
 
 @pytest.mark.parametrize(
     "bad",
-    [np.zeros((20, 30), np.uint8), np.zeros((0, 0, 3), np.uint8), np.zeros((20, 30, 3), np.float32)],
-    ids=["one-channel", "empty", "float"],
+    [np.zeros((20, 30), np.uint8), np.zeros((20, 30, 3), np.float32)],
+    ids=["one-channel", "float"],
 )
 def test_bad_images_raise_shape_error(bad: NDArray[np.uint8]) -> None:
     with pytest.raises(ShapeError, match="image_bgr"):
         segment_floor(bad)
+
+
+@pytest.mark.parametrize("method", list(FloorMethod))
+@pytest.mark.parametrize("size", [(0, 0), (1, 1), (4, 4), (31, 200), (200, 31)])
+def test_too_small_images_raise_shape_error_not_a_crash(method: FloorMethod, size: tuple[int, int]) -> None:
+    # cv2.ximgproc's SLIC segfaults on a 4x4 image: the guard must come before any OpenCV call
+    with pytest.raises(ShapeError, match=f"image_bgr is {size[1]}x{size[0]} px; floor segmentation needs at least 32"):
+        segment_floor(np.zeros((*size, 3), np.uint8), method=method)
+
+
+@pytest.mark.parametrize("method", list(FloorMethod))
+def test_the_smallest_allowed_image_is_segmented(method: FloorMethod) -> None:
+    assert segment_floor(np.full((32, 32, 3), 120, np.uint8), method=method).mask.shape == (32, 32)
 
 
 def test_seed_is_a_bottom_trapezoid() -> None:
@@ -101,7 +114,10 @@ def test_model_adapts_over_a_session(method: FloorMethod) -> None:
     assert not np.array_equal(two.model.floor_hist, fresh.model.floor_hist)  # the carried model was used
 
 
-@pytest.mark.parametrize("method", list(FloorMethod))
+COLOUR_METHODS = [FloorMethod.CLASSICAL, FloorMethod.S08]
+
+
+@pytest.mark.parametrize("method", COLOUR_METHODS)
 def test_blocked_ahead_keeps_the_carried_model(method: FloorMethod) -> None:
     rng = np.random.default_rng(1)
     carried: FloorModel = segment_floor(_room(rng), None, method=method).model
@@ -208,7 +224,7 @@ def test_first_view_on_a_simulator_frame_uses_the_first_view_params() -> None:
     assert _iou(later.mask, second_truth) >= 0.8
 
 
-@pytest.mark.parametrize("method", list(FloorMethod))
+@pytest.mark.parametrize("method", COLOUR_METHODS)
 def test_a_new_floor_is_learned_only_after_new_floor_frames_running(method: FloorMethod) -> None:
     rng = np.random.default_rng(4)
     params = FloorParams(new_floor_frames=2)
