@@ -60,6 +60,10 @@ def segment_command(
     masks: Annotated[Path | None, typer.Option("--masks", help="Folder of masks NAME.png, 255 = floor.")] = None,
     method: Method = FloorMethod.LEARNED,
     all_views: Annotated[bool, typer.Option("--all-views", help="Score zero-tilt views too.")] = False,
+    adapt: Annotated[bool, typer.Option("--adapt", help="Sessions, learned method: learn the floor the robot "
+                                        "drove over, as the session goes.")] = False,
+    robot: Annotated[Path | None, typer.Option("--robot", help="Robot profile TOML (camera height and width, "
+                                               "for --adapt).")] = None,
     worst: Annotated[int, typer.Option("--worst", help="Write overlays of the N worst frames.")] = 0,
     worst_dir: Annotated[Path, typer.Option("--worst-dir", help="Folder for those overlays.")] = Path("out/worst"),
     params: ParamsFile = None,
@@ -67,7 +71,11 @@ def segment_command(
     json: JsonFlag = False,
 ) -> None:
     """Per-frame and mean IoU, precision and recall; per-session (or per-clip) means. One job per session."""
-    options = SegmentOptions(method, _params(params), floor_views_only=not all_views)
+    if adapt and method is not FloorMethod.LEARNED:
+        msg = f"--adapt refines the learned floor only; drop it, or pass --method learned (got {method})"
+        raise ConfigError(msg)
+    profile = load_robot_profile(robot) if robot is not None else RobotProfile()
+    options = SegmentOptions(method, _params(params), floor_views_only=not all_views, adapt=adapt, robot=profile)
     worst_out = worst_dir if worst else None
     if sessions:
         with progress_bar("eval", unit="input") as progress:

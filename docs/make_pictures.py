@@ -27,7 +27,11 @@ POSES = {
     "lab": [Pose2D(1.5, 1.5, math.radians(20)), Pose2D(9.3, 2.2, math.radians(150))],
     "corridor-t": [Pose2D(7.5, 3.0, math.radians(90)), Pose2D(10.0, 10.5, math.radians(180))],
     "aibo-arena": [Pose2D(1.65, 1.55, math.radians(30)), Pose2D(3.8, 2.6, math.radians(200))],
+    "office": [Pose2D(4.5, 1.6, math.radians(-80)), Pose2D(7.0, 5.6, math.radians(0))],
 }
+# office frames for the learned-beside-classical picture (floor-dev's licence keeps its photos out):
+# the oak floor against the oak-panelled wall, the lounge rug, the meeting room's carpet past its door
+COMPARE = [Pose2D(4.5, 1.6, math.radians(-80)), Pose2D(4.6, 3.4, math.radians(-60)), Pose2D(7.0, 5.6, math.radians(0))]
 
 
 def _views(world: str) -> np.ndarray:
@@ -78,6 +82,25 @@ def _perception_pictures() -> None:
         print(write_image(OUT / "sim-worst-segmentations.png", sheet))
 
 
+def _learned_vs_classical() -> None:
+    """Three office floor views: the classical floor (left) beside the learned one (right), with IoU."""
+    from imgnav.params import FloorMethod
+    from imgnav.perception.floor import segment_floor
+    from imgnav.perception.overlay import overlay_floor
+
+    scene, camera, rng = Scene.from_world(load_world("office")), Camera.default(), np.random.default_rng(0)
+    rows = []
+    for pose in COMPARE:
+        view = render_view(scene, camera, pose, HeadAngles(0.0, math.radians(30.0)), 0.4, SensorEffects(), rng)
+        tiles = []
+        for method in (FloorMethod.CLASSICAL, FloorMethod.LEARNED):
+            mask = segment_floor(view.image, None, method=method).mask
+            iou = float((mask & view.floor_mask).sum() / max((mask | view.floor_mask).sum(), 1))
+            tiles.append(overlay_floor(view.image, mask, label=f"{method}: IoU {iou:.2f}"))
+        rows.append(np.hstack(tiles))
+    print(write_image(OUT / "learned-vs-classical.png", np.vstack(rows)))
+
+
 def main() -> None:
     for world in POSES:
         print(write_image(OUT / f"{world}.png", _sheet(world)))
@@ -86,6 +109,7 @@ def main() -> None:
         truth, odom = open_session(run).trajectories()
         print(write_image(OUT / "lab-teach-map.png", draw_map(load_world("lab"), MapLayers(truth, odom))))
         _perception_pictures()
+    _learned_vs_classical()
 
 
 if __name__ == "__main__":

@@ -92,6 +92,9 @@ class FloorParams:
     new_floor_agreement: float = 0.05  # ...unless the whole image agrees less than this: a new floor, re-learn
     learned_model: str = ""  # learned method: ONNX floor model to run ("" = the one imgnav ships)
     learned_threshold: float = 0.5  # learned method: floor where the network's probability exceeds this
+    # learned method, adaptation (floor_adapt.py): weight of the session's driven-over colour log-odds
+    # added to the network's logit; 1 = naive Bayes of two independent cues, 0 = off (not tuned)
+    adapt_weight: float = 1.0
     new_floor_frames: int = 1  # ...that many frames running (2 fixes the arena pen boards, delays floor changes)
     background_height: float = 0.2  # default method: background colours learned from this top band
     background_weight: float = 0.5  # default method: prior mass of the uniform part of the background model

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
+from collections import deque
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -33,10 +35,11 @@ from imgnav.graph.features import SiftExtractor, descriptor_matrix, ratio_matche
 from imgnav.graph.relpose import essential_pose
 from imgnav.params import Params
 from imgnav.perception.floor import FloorModel, segment_floor
+from imgnav.perception.floor_adapt import KeptView, keep_view, learn_from_drive
 from imgnav.perception.frontier import detect_frontiers
 from imgnav.perception.horizon import merge_polar, polar_from_mask
 from imgnav.perception.overlay import overlay_floor
-from imgnav.session import Frame, PolarRange
+from imgnav.session import Frame, PolarRange, Pose2D
 from imgnav.session.calibration import CameraCalibration, normalised_from_pixels
 
 
@@ -52,6 +55,10 @@ class SegmentEval:
     jobs: tuple[JobRow, ...] = ()  # sessions: one row per session (its job)
     exit_code: ExitCode = ExitCode.OK
 
+
+# adaptation labels come from the floor views of about the last two stops (5 pans each): odometry
+# drifts, so the floor seen longer ago is not where odometry puts it
+ADAPT_VIEWS = 10
 
 _Kept = tuple[MaskScore, Frame, np.ndarray, np.ndarray]  # a score, its frame, (H, W) bool mask and truth
 
@@ -111,7 +118,8 @@ def eval_segment_sessions(sessions: list[Path], options: SegmentOptions, worst_o
         kept.extend(result.value.kept)
     summary = summarise_masks(scores, clip=lambda fid: clip_of_frame[fid])
     failures = tuple(InputFailure(r.source, line) for r in batch.results for line in r.messages)
-    return SegmentEval(str(options.method), summary, tuple(scores), failures, _worst_overlays(worst_out, worst, kept),
+    method = f"{options.method} adapted" if options.adapt else str(options.method)
+    return SegmentEval(method, summary, tuple(scores), failures, _worst_overlays(worst_out, worst, kept),
                        batch.rows(), batch.exit_code)  # fmt: skip
 
 
@@ -131,7 +139,15 @@ def _score_session(session: Path, options: SegmentOptions, worst: int) -> JobOut
 def _session_scores(session: Path, options: SegmentOptions) -> Iterator[_Kept]:
     model: FloorModel | None = None
     found = False
+    views: deque[KeptView] = deque(maxlen=ADAPT_VIEWS)
+    last_odom: Pose2D | None = None
+    half_width = options.robot.robot_width_m / 2.0
     for frame in open_session(session, options.selection).frames():
+        if options.adapt and frame.odom is not None:  # learn from the drive since the last frame, before this one
+            if last_odom is not None and model is not None and views:
+                driven = learn_from_drive(model.driven, views, last_odom, frame.odom, half_width, options.params.floor)
+                model = dataclasses.replace(model, driven=driven)
+            last_odom = frame.odom
         truth = frame.truth.floor_mask if frame.truth is not None else None
         if truth is None or (options.floor_views_only and frame.head is not None and frame.head.tilt_rad <= 0.0175):
             continue
@@ -139,6 +155,10 @@ def _session_scores(session: Path, options: SegmentOptions) -> Iterator[_Kept]:
                                options.method)  # fmt: skip
         model = result.model
         found = True
+        if (options.adapt and result.probability is not None and frame.calibration is not None
+                and frame.head is not None and frame.odom is not None and frame.head.tilt_rad > 0.0175):  # fmt: skip
+            views.append(keep_view(frame.image, result.probability, frame.calibration, frame.head,
+                                   options.robot.camera_height_m, frame.odom))  # fmt: skip
         yield score_mask(result.mask, truth, frame.frame_id), frame, result.mask, truth
     if not found:
         msg = f"{session}: no frame has a true floor mask (/ground_truth/floor_mask); record with 'imgnav sim record'"

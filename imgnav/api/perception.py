@@ -40,6 +40,10 @@ class SegmentOptions:
     floor_views_only: bool = False  # in sessions, only frames whose head is tilted down
     selection: TopicSelection | None = None
     results_mcap: Path | None = None  # also write the results into this MCAP
+    # learned method, sessions (eval segment): learn the floor the robot drove over (floor_adapt.py),
+    # with the robot's camera height and width
+    adapt: bool = False
+    robot: RobotProfile = field(default_factory=RobotProfile)
 
 
 @dataclass(frozen=True, slots=True)

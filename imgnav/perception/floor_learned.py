@@ -24,6 +24,7 @@ from numpy.typing import NDArray
 
 from imgnav.errors import InputError
 from imgnav.params import FloorParams
+from imgnav.perception.floor_adapt import colour_log_odds
 from imgnav.perception.floor_model import FloorModel, FloorResult
 from imgnav.perception.floor_seed import seed_mask
 from imgnav.perception.histogram import blend_histograms, histogram_from_bins, hsv_bins_from_image, n_bins
@@ -101,7 +102,8 @@ def segment_floor_learned(image_bgr: NDArray[np.uint8], model: FloorModel, param
     Args:
         image_bgr: (H, W, 3) uint8 BGR image (already validated).
         model: the carried model; its colour histograms are updated from the confident pixels.
-        params: ``learned_model``, ``learned_threshold``, the seed trapezoid and ``blocked_agreement``.
+        params: ``learned_model``, ``learned_threshold``, the seed trapezoid, ``blocked_agreement``
+            and ``adapt_weight`` (how much ``model.driven``, the session's driven-over colours, counts).
 
     Returns:
         The (H, W) floor mask, the seed's agreement as confidence, whether the seed is not floor
@@ -109,14 +111,24 @@ def segment_floor_learned(image_bgr: NDArray[np.uint8], model: FloorModel, param
     """
     h, w = image_bgr.shape[:2]
     small, prob_small = load_floor_net(params.learned_model).infer(image_bgr)
+    if model.driven is not None and params.adapt_weight > 0.0:
+        prob_small = _adapted(prob_small, colour_log_odds(model.driven, small, params), params.adapt_weight)
     prob = np.asarray(cv2.resize(prob_small, (w, h), interpolation=cv2.INTER_LINEAR), dtype=np.float32)
     mask: NDArray[np.bool_] = prob > params.learned_threshold
     seed = seed_mask(mask.shape, params)
     agreement = float(mask[seed].mean())
     if agreement < params.blocked_agreement:
-        return FloorResult(mask=mask, confidence=agreement, blocked=True, model=model)
+        return FloorResult(mask=mask, confidence=agreement, blocked=True, model=model, probability=prob)
     learned = _learn_colours(model, small, prob_small, params)
-    return FloorResult(mask=mask, confidence=agreement, blocked=False, model=learned)
+    return FloorResult(mask=mask, confidence=agreement, blocked=False, model=learned, probability=prob)
+
+
+def _adapted(prob: NDArray[np.float32], llr: NDArray[np.float32], weight: float) -> NDArray[np.float32]:
+    """The network's probability with ``weight`` times the session's colour log-odds added to its logit."""
+    p = np.clip(prob, 1e-6, 1.0 - 1e-6)
+    logit = np.log(p / (1.0 - p)) + weight * llr
+    out: NDArray[np.float32] = (1.0 / (1.0 + np.exp(-logit))).astype(np.float32)
+    return out
 
 
 def _learn_colours(model: FloorModel, image_bgr: NDArray[np.uint8], prob: NDArray[np.float32],
@@ -133,6 +145,7 @@ def _learn_colours(model: FloorModel, image_bgr: NDArray[np.uint8], prob: NDArra
         floor_hist=floor if first else blend_histograms(model.floor_hist, floor, params.adapt_rate),
         background_hist=background if first else blend_histograms(model.background_hist, background, params.adapt_rate),
         frames=model.frames + 1,
+        driven=model.driven,
     )
 
 

@@ -17,6 +17,21 @@ from imgnav.perception.histogram import (
 )
 
 
+@dataclass(frozen=True, slots=True, eq=False)
+class DrivenColours:
+    """A session's floor colours learned from its own driving (``imgnav.perception.floor_adapt``).
+
+    Attributes:
+        floor_hist: (n_bins,) float64 HSV histogram of pixels the robot later drove over, summing to 1.
+        background_hist: (n_bins,) float64 HSV histogram of pixels the network is sure are not floor.
+        pixels: driven-over pixels learned so far.
+    """
+
+    floor_hist: NDArray[np.float64]
+    background_hist: NDArray[np.float64]
+    pixels: int
+
+
 @dataclass(frozen=True, slots=True)
 class FloorModel:
     """The adaptive state carried from frame to frame of one session.
@@ -29,12 +44,15 @@ class FloorModel:
             frame initialises it from the seed trapezoid, like ``model=None``).
         unseen_streak: frames running with no floor of the model's colour in view (bookkeeping
             for the new-floor test; not part of equality).
+        driven: the learned method's adaptation: colours of the floor the robot drove over (None:
+            not adapting, or nothing driven over yet; not part of equality).
     """
 
     floor_hist: NDArray[np.float64]
     background_hist: NDArray[np.float64]
     frames: int
     unseen_streak: int = 0
+    driven: DrivenColours | None = None
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, FloorModel):
@@ -64,12 +82,14 @@ class FloorResult:
         blocked: the seed region is not floor (an obstacle right ahead, or low confidence); the
             model was then not updated.
         model: pass to the next frame of the same session.
+        probability: (H, W) float32 floor probability, where the method gives one (learned), else None.
     """
 
     mask: NDArray[np.bool_]
     confidence: float
     blocked: bool
     model: FloorModel
+    probability: NDArray[np.float32] | None = None
 
 
 def learn_floor_region(model: FloorModel, image_bgr: NDArray[np.uint8], region: NDArray[np.bool_],

@@ -14,6 +14,7 @@ import itertools
 import math
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
 from numpy.typing import NDArray
 
@@ -61,6 +62,10 @@ class ViewSetup:
         noise_std: pixel noise, 8-bit units.
         blur_sigma_px: Gaussian blur (0: none).
         jpeg_quality: JPEG round trip (None: none).
+        gloss: floor reflectance of the scene above it, 0 (matte) to about 0.5 (polished).
+        gloss_blur_px: how rough the reflection is (Gaussian sigma, pixels).
+        shading_std: std of the log gain of a smooth light field over the image (shadows, vignetting).
+        sun_patches: bright window-light patches on the floor.
     """
 
     pose: Pose2D
@@ -72,6 +77,10 @@ class ViewSetup:
     noise_std: float
     blur_sigma_px: float
     jpeg_quality: int | None
+    gloss: float = 0.0
+    gloss_blur_px: float = 0.0
+    shading_std: float = 0.0
+    sun_patches: int = 0
 
 
 def _color(rng: np.random.Generator, dark: float = 0.05, light: float = 0.9) -> Color:
@@ -248,6 +257,10 @@ def random_view(rng: np.random.Generator, world: World, obstacles_free: NDArray[
         noise_std=float(rng.uniform(0.0, 6.0)),
         blur_sigma_px=float(rng.choice([0.0, 0.0, rng.uniform(0.3, 1.5)])),
         jpeg_quality=int(rng.integers(35, 95)) if rng.random() < 0.6 else None,
+        gloss=float(rng.uniform(0.1, 0.55)) if rng.random() < 0.4 else 0.0,  # polished floors reflect the room
+        gloss_blur_px=float(rng.uniform(0.0, 4.0)),
+        shading_std=float(rng.uniform(0.0, 0.35)),
+        sun_patches=int(rng.choice([0, 0, 0, 1, 2, 3])),
     )
 
 
@@ -255,15 +268,59 @@ def render_sample(world: World, setup: ViewSetup,
                   rng: np.random.Generator) -> tuple[NDArray[np.uint8], NDArray[np.bool_]]:  # fmt: skip
     """Render one training sample: the (H, W, 3) uint8 BGR image and its (H, W) bool true floor mask."""
     effects = SensorEffects(setup.exposure, 0.0, setup.blur_sigma_px, None)
-    view = render_view(Scene.from_world(world), Camera.from_calibration(setup.calibration), setup.pose, setup.head,
-                       setup.camera_height_m, effects, rng)  # fmt: skip
-    image = view.image.astype(np.float32) * np.asarray(setup.white_balance, dtype=np.float32)
+    scene, camera = Scene.from_world(world), Camera.from_calibration(setup.calibration)
+    view = render_view(scene, camera, setup.pose, setup.head, setup.camera_height_m, effects, rng)
+    image = view.image.astype(np.float32)
+    floor = view.floor_mask
+    if setup.gloss > 0.0 and floor.any():
+        image = _reflect(image, floor, scene, camera, setup, effects, rng)
+    if setup.sun_patches:
+        image = _sun_patches(image, floor, setup.sun_patches, rng)
+    if setup.shading_std > 0.0:
+        image *= _light_field(image.shape[:2], setup.shading_std, rng)[:, :, None]
+    image *= np.asarray(setup.white_balance, dtype=np.float32)
     if setup.noise_std > 0:
         image += rng.normal(0.0, setup.noise_std, image.shape).astype(np.float32)
     out = np.clip(image, 0, 255).astype(np.uint8)
     if setup.jpeg_quality is not None:
         out = apply_effects(out, SensorEffects(1.0, 0.0, 0.0, setup.jpeg_quality))
     return out, view.floor_mask
+
+
+def _reflect(image: NDArray[np.float32], floor: NDArray[np.bool_], scene: Scene, camera: Camera, setup: ViewSetup,
+             effects: SensorEffects, rng: np.random.Generator) -> NDArray[np.float32]:  # fmt: skip
+    """Blend a mirror image of the room into the floor: the view tilted up by as much, flipped top to bottom.
+
+    An approximation of the true mirror camera (below the floor): exact for far walls, off by about
+    2h/d radians for a wall d metres away, which the roughness blur hides.
+    """
+    up = render_view(scene, camera, setup.pose, HeadAngles(setup.head.pan_rad, -setup.head.tilt_rad),
+                     setup.camera_height_m, effects, rng)  # fmt: skip
+    mirror = up.image[::-1].astype(np.float32)
+    if setup.gloss_blur_px > 0.3:
+        mirror = np.asarray(cv2.GaussianBlur(mirror, (0, 0), setup.gloss_blur_px), dtype=np.float32)
+    g = setup.gloss * floor[:, :, None].astype(np.float32)
+    return (1.0 - g) * image + g * mirror
+
+
+def _sun_patches(image: NDArray[np.float32], floor: NDArray[np.bool_], count: int,
+                 rng: np.random.Generator) -> NDArray[np.float32]:  # fmt: skip
+    """Brighten a few slanted quadrilaterals of floor, as light through a window falls on it."""
+    h, w = floor.shape
+    patch = np.zeros((h, w), np.uint8)
+    for _ in range(count):
+        cx, cy = rng.uniform(0, w), rng.uniform(h * 0.4, h)
+        sx, sy, skew = rng.uniform(0.05, 0.3) * w, rng.uniform(0.05, 0.2) * h, rng.uniform(-0.5, 0.5) * w
+        pts = np.array([[cx - sx, cy + sy], [cx + sx, cy + sy], [cx + sx + skew, cy - sy], [cx - sx + skew, cy - sy]])
+        cv2.fillConvexPoly(patch, pts.astype(np.int32), 1)
+    gain = 1.0 + float(rng.uniform(0.4, 1.5)) * (patch.astype(bool) & floor).astype(np.float32)
+    return image * np.asarray(cv2.GaussianBlur(gain, (0, 0), 1.0), dtype=np.float32)[:, :, None]
+
+
+def _light_field(shape_hw: tuple[int, int], std: float, rng: np.random.Generator) -> NDArray[np.float32]:
+    """A smooth (H, W) gain: exp of coarse Gaussian noise, bicubic up-sampled."""
+    coarse = rng.normal(0.0, std, (int(rng.integers(2, 6)), int(rng.integers(2, 7)))).astype(np.float32)
+    return np.exp(np.asarray(cv2.resize(coarse, shape_hw[::-1], interpolation=cv2.INTER_CUBIC), dtype=np.float32))
 
 
 __all__ = ["HEIGHT_RANGE_M", "HFOV_RANGE_RAD", "TILT_RANGE_RAD", "ViewSetup", "random_material", "random_view",
