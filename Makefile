@@ -91,6 +91,7 @@ floor-model: $(TRAIN_STAMP) $(STAMP)
 	$(TRAIN_VENV)/bin/python training/floor/make_data.py --split train --count $(FLOOR_TRAIN) -o $(FLOOR_DATA)
 	$(TRAIN_VENV)/bin/python -W ignore training/floor/train.py --data $(FLOOR_DATA) --epochs $(FLOOR_EPOCHS) \
 		--threads 2 -o $(FLOOR_MODEL)
+	$(BIN)/python training/floor/make_refs.py
 	$(BIN)/python training/floor/model_card.py --model $(FLOOR_MODEL) -o docs/floor-model.md
 
 clean:

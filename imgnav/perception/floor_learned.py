@@ -13,7 +13,6 @@ parallax test, the drive checks' colour bound) keep working whatever the method.
 
 from __future__ import annotations
 
-import dataclasses
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
@@ -133,17 +132,23 @@ def _adapted(prob: NDArray[np.float32], llr: NDArray[np.float32], weight: float)
 
 def _learn_colours(model: FloorModel, image_bgr: NDArray[np.uint8], prob: NDArray[np.float32],
                    params: FloorParams) -> FloorModel:  # fmt: skip
-    """The carried colour histograms blended with this frame's confident floor and background."""
+    """The carried colour histograms blended with this frame's confident floor and confident background.
+
+    Each histogram learns from its own confident pixels: a view that is all floor still teaches the
+    floor's colours, and one without confident floor leaves the floor histogram as it was.
+    """
     bins = hsv_bins_from_image(image_bgr, params)
-    sure_floor, sure_background = prob > 0.9, prob < 0.1
-    if not sure_floor.any() or not sure_background.any():
-        return dataclasses.replace(model, frames=model.frames + 1)
-    floor = histogram_from_bins(bins[sure_floor], n_bins(params))
-    background = histogram_from_bins(bins[sure_background], n_bins(params))
     first = model.frames == 0
+
+    def learn(carried: NDArray[np.float64], sure: NDArray[np.bool_], learned_before: bool) -> NDArray[np.float64]:
+        if not sure.any():
+            return carried
+        new = histogram_from_bins(bins[sure], n_bins(params))
+        return blend_histograms(carried, new, params.adapt_rate) if learned_before else new
+
     return FloorModel(
-        floor_hist=floor if first else blend_histograms(model.floor_hist, floor, params.adapt_rate),
-        background_hist=background if first else blend_histograms(model.background_hist, background, params.adapt_rate),
+        floor_hist=learn(model.floor_hist, prob > 0.9, not first),
+        background_hist=learn(model.background_hist, prob < 0.1, not first),
         frames=model.frames + 1,
         driven=model.driven,
     )

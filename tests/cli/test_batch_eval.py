@@ -60,7 +60,7 @@ def test_eval_segment_table_names_a_session_without_true_masks(runs: Path, tmp_p
     bare = write_session(tmp_path / "bare.mcap", make_frames(4, 96, 72))  # no /ground_truth/floor_mask
     r = imgnav("eval", "segment", runs / "arena.mcap", bare)
     assert r.returncode == 3, r.stderr
-    assert "method default: 6 frames" in r.stdout and "batch" in r.stdout
+    assert "method learned: 6 frames" in r.stdout and "batch" in r.stdout
     assert "2 inputs: 1 done, 0 skipped (finished before), 1 failed" in r.stdout
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and "bare.mcap" in lines[0] and "no frame has a true floor mask" in lines[0]

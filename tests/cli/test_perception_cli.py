@@ -106,6 +106,18 @@ def test_eval_segment_on_a_session(run: Path) -> None:
     assert summary["frames"] == 6 and 0.0 <= summary["mean_iou"] <= 1.0
 
 
+def test_eval_segment_adapt_learns_only_from_driving_done_before_each_frame(run: Path) -> None:
+    plain, adapted = (json.loads(imgnav("eval", "segment", run, *flag, "--json").stdout) for flag in ((), ("--adapt",)))
+    assert adapted["method"] == "learned adapted" and adapted["summary"]["frames"] == 6
+    first_stop = 3  # floor views of the first stop: nothing has been driven yet, so nothing to learn
+    assert [s["iou"] for s in adapted["scores"][:first_stop]] == [s["iou"] for s in plain["scores"][:first_stop]]
+
+
+def test_eval_segment_adapt_needs_the_learned_method(run: Path) -> None:
+    line = assert_one_error_line(imgnav("eval", "segment", run, "--adapt", "--method", "classical"))
+    assert "--adapt" in line and "--method learned" in line
+
+
 def test_eval_horizons_on_a_session(run: Path) -> None:
     r = imgnav("eval", "horizons", run, "--json")
     assert r.returncode == 0, r.stderr

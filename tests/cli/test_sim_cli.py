@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from cli_runner import assert_one_error_line, imgnav
 
-WORLDS = ("aibo-arena", "corridor-t", "lab")
+WORLDS = ("aibo-arena", "corridor-t", "lab", "office")
 
 
 def test_worlds_lists_the_built_in_worlds_with_sizes() -> None:

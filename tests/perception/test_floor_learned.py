@@ -45,13 +45,13 @@ def test_masks_on_stored_views_match_the_stored_references(name: str) -> None:
 
 def _box_world() -> Scene:
     walls = [{"points": [[0, 0], [4, 0], [4, 4], [0, 4], [0, 0]], "material": "paint"}]
-    return Scene.from_world(world_from_dict({
+    return Scene.from_world(world_from_dict({"name": "box",
         "materials": {"paint": {"kind": "paint", "color": [0.7, 0.7, 0.65]},
                       "tiles": {"kind": "tiles", "color": [0.5, 0.4, 0.3], "color2": [0.3, 0.3, 0.3]}},
         "walls": walls, "floor": "tiles", "ceiling": "paint"}, "test"))  # fmt: skip
 
 
-def _view(x: float, yaw_deg: float, tilt_deg: float = 30.0) -> tuple[np.ndarray, np.ndarray]:
+def _view(x: float, yaw_deg: float, tilt_deg: float = 15.0) -> tuple[np.ndarray, np.ndarray]:
     view = render_view(_box_world(), Camera.default(), Pose2D(x, 2.0, math.radians(yaw_deg)),
                        HeadAngles(0.0, math.radians(tilt_deg)), 0.4, SensorEffects(noise_std=0.0),
                        np.random.default_rng(0))  # fmt: skip

@@ -2,7 +2,7 @@
 
     .venv/bin/python training/floor/make_refs.py     # after retraining (make floor-model runs it)
 
-Views: a lab floor view, a corridor-t floor view and an office view of the oak floor against the
+Views (each with floor and wall): a lab view, a corridor-t view and an office view of the oak floor against the
 oak-panelled wall (a floor-coloured wall), 320x240, no noise. Writes
 ``tests/perception/data/learned/NAME.png`` (the view) and ``NAME-mask.png`` (255 = floor).
 """
@@ -25,8 +25,8 @@ from imgnav.sim.scene import Scene
 
 OUT = Path(__file__).resolve().parents[2] / "tests" / "perception" / "data" / "learned"
 VIEWS = {  # name: (world, x, y, yaw deg, tilt deg)
-    "lab": ("lab", 1.5, 1.5, 20.0, 30.0),
-    "corridor-t": ("corridor-t", 7.5, 1.0, 90.0, 30.0),
+    "lab": ("lab", 9.3, 2.2, 150.0, 15.0),
+    "corridor-t": ("corridor-t", 7.5, 1.0, 90.0, 10.0),
     "office-panel": ("office", 4.5, 1.6, -90.0, 25.0),
 }
 

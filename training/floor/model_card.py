@@ -19,16 +19,29 @@ import numpy as np
 
 from imgnav.api.evaluate import SegmentEval, eval_segment_images, eval_segment_sessions
 from imgnav.api.perception import SegmentOptions
+from imgnav.api.sim import RecordRequest, record_to_file
 from imgnav.params import FloorMethod, FloorParams, Params
 from imgnav.perception.floor import segment_floor
 
 ROOT = Path(__file__).resolve().parents[2]
 FLOOR_DEV = ROOT.parent / "shared" / "data" / "floor-dev"
 SAMPLE_RUNS = sorted((ROOT / "sample_runs").glob("*.mcap"))
+# the new world, for checking only: `imgnav sim record office --route sample_runs/routes/office.csv
+# --steps 200 --seed 5`
+OFFICE = RecordRequest("office", stops=200, seed=5, route=ROOT / "sample_runs" / "routes" / "office.csv")
 
 
-def _options(method: FloorMethod, model: Path) -> SegmentOptions:
-    return SegmentOptions(method, dataclasses.replace(Params(), floor=FloorParams(learned_model=str(model))))
+def _options(method: FloorMethod, model: Path, adapt: bool = False) -> SegmentOptions:
+    params = dataclasses.replace(Params(), floor=FloorParams(learned_model=str(model)))
+    return SegmentOptions(method, params, floor_views_only=True, adapt=adapt)
+
+
+def _office_session() -> Path:
+    path = ROOT / "out" / "office.mcap"
+    if not path.exists():
+        path.parent.mkdir(parents=True, exist_ok=True)
+        record_to_file(OFFICE, path)
+    return path
 
 
 def val_iou(model: Path, data: Path) -> float | None:
@@ -46,14 +59,21 @@ def val_iou(model: Path, data: Path) -> float | None:
     return float(np.mean(ious))
 
 
-def _table(results: dict[str, SegmentEval]) -> list[str]:
+def _table(results: dict[str, SegmentEval], subtotal: tuple[str, list[str]] | None = None) -> list[str]:
+    """Per-clip mean IoU of each method, a frame-weighted ``subtotal`` (name, its clips) and the total."""
     methods = list(results)
-    clips = list(next(iter(results.values())).summary.per_clip_iou)
-    lines = ["| clip | frames | " + " | ".join(methods) + " |", "|---|---|" + "---|" * len(methods)]
     first = next(iter(results.values())).summary
+    clips = list(first.per_clip_iou)
+    lines = ["| clip | frames | " + " | ".join(methods) + " |", "|---|---|" + "---|" * len(methods)]
     for clip in clips:
         cells = " | ".join(f"{results[m].summary.per_clip_iou[clip]:.3f}" for m in methods)
         lines.append(f"| {clip} | {first.per_clip_frames[clip]} | {cells} |")
+    if subtotal is not None:
+        name, group = subtotal
+        frames = sum(first.per_clip_frames[c] for c in group)
+        means = [sum(results[m].summary.per_clip_iou[c] * first.per_clip_frames[c] for c in group) / frames
+                 for m in methods]  # fmt: skip
+        lines.append(f"| {name} | {frames} | " + " | ".join(f"**{v:.3f}**" for v in means) + " |")
     cells = " | ".join(f"**{results[m].summary.mean_iou:.3f}**" for m in methods)
     lines.append(f"| all | {first.frames} | {cells} |")
     return lines
@@ -68,7 +88,9 @@ def main() -> None:
     record = json.loads(args.model.with_suffix(".json").read_text(encoding="utf-8"))
     started = time.perf_counter()
     methods = (FloorMethod.LEARNED, FloorMethod.CLASSICAL, FloorMethod.S08)
-    runs = {m.value: eval_segment_sessions(SAMPLE_RUNS, _options(m, args.model)) for m in methods}
+    sessions = [*SAMPLE_RUNS, _office_session()]
+    runs = {m.value: eval_segment_sessions(sessions, _options(m, args.model)) for m in methods}
+    runs["learned, adapted"] = eval_segment_sessions(sessions, _options(FloorMethod.LEARNED, args.model, adapt=True))
     dev = ({m.value: eval_segment_images(FLOOR_DEV / "images", FLOOR_DEV / "masks", _options(m, args.model))
             for m in methods} if FLOOR_DEV.is_dir() else None)  # fmt: skip
     val = val_iou(args.model, args.data)
@@ -81,7 +103,7 @@ def main() -> None:
         val=record["val_samples"], epochs=record["epochs"], batch=record["batch"], lr=record["lr"],
         seed=record["seed"], threads=record["threads"], minutes=record["train_minutes"], curve=curve,
         best=record["best_val_mean_iou"], val_iou="absent" if val is None else f"{val:.3f}",
-        runs="\n".join(_table(runs)),
+        runs="\n".join(_table(runs, ("sample runs", [r.stem for r in SAMPLE_RUNS]))),
         dev="\n".join(_table(dev)) if dev else "floor-dev was absent when this card was written.",
         card_seconds=time.perf_counter() - started,
     )
