@@ -29,9 +29,11 @@ POSES = {
     "aibo-arena": [Pose2D(1.65, 1.55, math.radians(30)), Pose2D(3.8, 2.6, math.radians(200))],
     "office": [Pose2D(4.5, 1.6, math.radians(-80)), Pose2D(7.0, 5.6, math.radians(0))],
 }
-# office frames for the learned-beside-classical picture (floor-dev's licence keeps its photos out):
-# the oak floor against the oak-panelled wall, the lounge rug, the meeting room's carpet past its door
-COMPARE = [Pose2D(4.5, 1.6, math.radians(-80)), Pose2D(4.6, 3.4, math.radians(-60)), Pose2D(7.0, 5.6, math.radians(0))]
+# office frames for the learned-beside-classical picture (floor-dev's licence keeps its photos out),
+# (pose, tilt deg): the oak floor against the oak-panelled wall, the lounge rug, the meeting room's
+# grey carpet through its door (a new floor material)
+COMPARE = [(Pose2D(4.5, 1.2, math.radians(-90)), 15.0), (Pose2D(4.6, 3.4, math.radians(-60)), 30.0),
+           (Pose2D(6.5, 5.6, math.radians(0)), 15.0)]  # fmt: skip
 
 
 def _views(world: str) -> np.ndarray:
@@ -83,20 +85,23 @@ def _perception_pictures() -> None:
 
 
 def _learned_vs_classical() -> None:
-    """Three office floor views: the classical floor (left) beside the learned one (right), with IoU."""
+    """Three office views: the classical floor (left) beside the learned one (right); the true boundary yellow."""
     from imgnav.params import FloorMethod
     from imgnav.perception.floor import segment_floor
     from imgnav.perception.overlay import overlay_floor
 
     scene, camera, rng = Scene.from_world(load_world("office")), Camera.default(), np.random.default_rng(0)
     rows = []
-    for pose in COMPARE:
-        view = render_view(scene, camera, pose, HeadAngles(0.0, math.radians(30.0)), 0.4, SensorEffects(), rng)
+    for pose, tilt_deg in COMPARE:
+        view = render_view(scene, camera, pose, HeadAngles(0.0, math.radians(tilt_deg)), 0.4, SensorEffects(), rng)
+        truth = view.floor_mask
         tiles = []
         for method in (FloorMethod.CLASSICAL, FloorMethod.LEARNED):
             mask = segment_floor(view.image, None, method=method).mask
-            iou = float((mask & view.floor_mask).sum() / max((mask | view.floor_mask).sum(), 1))
-            tiles.append(overlay_floor(view.image, mask, label=f"{method}: IoU {iou:.2f}"))
+            iou = float((mask & truth).sum() / max((mask | truth).sum(), 1))
+            tile = overlay_floor(view.image, mask, label=f"{method}: IoU {iou:.2f}")
+            tile[truth ^ np.roll(truth, 1, axis=0)] = (0, 255, 255)
+            tiles.append(tile)
         rows.append(np.hstack(tiles))
     print(write_image(OUT / "learned-vs-classical.png", np.vstack(rows)))
 
