@@ -115,7 +115,8 @@ def segment_inputs(inputs: list[Path], output: Path, options: SegmentOptions | N
             try:
                 result = models.segment(item, opts)
             except ImgnavError as err:
-                failures.append(InputFailure(f"{item.source} [{frame.frame_id}]", str(err)))
+                where = f"{item.source} [{frame.frame_id}]"
+                failures.append(InputFailure(where, f"{where}: {err}"))
                 continue
             done.append(_write_segmentation(output, item, result))
             if writer is not None:
@@ -219,7 +220,8 @@ def polar_items(inputs: list[Path], opts: HorizonOptions, failures: list[InputFa
             result = models.segment(item, opts.segment)
             polar = polar_from_mask(result.mask, calib, head, opts.robot.camera_height_m, opts.segment.params.horizon)
         except ImgnavError as err:
-            failures.append(InputFailure(f"{item.source} [{frame.frame_id}]", str(err)))
+            where = f"{item.source} [{frame.frame_id}]"
+            failures.append(InputFailure(where, f"{where}: {err}"))
             continue
         if on_frame is not None:
             on_frame(frame.frame_id)

@@ -71,5 +71,5 @@ def _check_image(image_bgr: NDArray[np.uint8]) -> None:
         raise ShapeError(msg)
     if shape[0] < MIN_IMAGE_PX or shape[1] < MIN_IMAGE_PX:
         least = f"{MIN_IMAGE_PX}x{MIN_IMAGE_PX}"
-        msg = f"image_bgr is {shape[1]}x{shape[0]} px; floor segmentation needs at least {least} px: pass full frames"
+        msg = f"the image is {shape[1]}x{shape[0]} px; floor segmentation needs at least {least} px: pass full frames"
         raise ShapeError(msg)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import subprocess
 from pathlib import Path
 
 import cv2
@@ -125,13 +126,23 @@ def test_eval_horizons_on_a_session(run: Path) -> None:
     assert result["stops"] == 2 and result["median_rel_error_near"] is not None
 
 
+def _one_failed_input(r: subprocess.CompletedProcess[str]) -> str:
+    """A batch whose only input failed: exit 1, one ``error:`` line, no traceback; stdout has the batch's count."""
+    assert r.returncode == 1, r.stderr
+    assert "Traceback" not in r.stderr and "Fatal" not in r.stderr
+    lines = r.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: "), r.stderr
+    assert "segmented 0 frames" in r.stdout
+    return lines[0]
+
+
 @pytest.mark.parametrize("side", [1, 4])
 @pytest.mark.parametrize("method", ["learned", "classical", "s08"])
 def test_a_tiny_image_is_one_clear_line_not_a_crash(tmp_path: Path, side: int, method: str) -> None:
     tiny = tmp_path / f"tiny{side}.png"
     tiny.write_bytes(cv2.imencode(".png", np.full((side, side, 3), 128, np.uint8))[1].tobytes())
     r = imgnav("segment", tiny, "-o", tmp_path / "out", "--method", method)
-    line = assert_one_error_line(r)
+    line = _one_failed_input(r)
     assert f"tiny{side}.png" in line and f"is {side}x{side} px" in line and "at least 32x32" in line
 
 
@@ -143,6 +154,6 @@ def test_a_corrupt_or_missing_floor_model_names_the_file_and_the_fix(tmp_path: P
     params = tmp_path / "params.toml"
     params.write_text(f'[floor]\nlearned_model = "{model}"\n')
     r = imgnav("segment", _photo(tmp_path / "room.png"), "-o", tmp_path / "out", "--params", params)
-    line = assert_one_error_line(r)
+    line = _one_failed_input(r)
     assert str(model) in line and "make floor-model" in line
     assert not (tmp_path / "out" / "room" / "masks" / "room.png").exists()

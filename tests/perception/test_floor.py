@@ -86,7 +86,7 @@ def test_bad_images_raise_shape_error(bad: NDArray[np.uint8]) -> None:
 @pytest.mark.parametrize("size", [(0, 0), (1, 1), (4, 4), (31, 200), (200, 31)])
 def test_too_small_images_raise_shape_error_not_a_crash(method: FloorMethod, size: tuple[int, int]) -> None:
     # cv2.ximgproc's SLIC segfaults on a 4x4 image: the guard must come before any OpenCV call
-    with pytest.raises(ShapeError, match=f"image_bgr is {size[1]}x{size[0]} px; floor segmentation needs at least 32"):
+    with pytest.raises(ShapeError, match=f"the image is {size[1]}x{size[0]} px; floor segmentation needs at least 32"):
         segment_floor(np.zeros((*size, 3), np.uint8), method=method)
 
 
