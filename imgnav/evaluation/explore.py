@@ -52,12 +52,39 @@ class FloorGrid:
         return float(len(self.centres_xy)) * self.cell_m**2
 
 
+Point = tuple[float, float]
+
+
+def closed_outlines(polylines: list[tuple[Point, ...]]) -> list[tuple[Point, ...]]:
+    """The closed outlines among wall polylines, open ones chained end to end where their ends meet.
+
+    A room whose walls differ in material is drawn as several polylines (the office's panelled south
+    wall and the painted rest): chained, they bound its floor like one closed wall.
+    """
+    closed = [tuple(p) for p in polylines if len(p) >= 4 and p[0] == p[-1]]
+    open_ = [list(p) for p in polylines if len(p) >= 2 and p[0] != p[-1]]
+    while open_:
+        chain = open_.pop()
+        grown = True
+        while grown and chain[0] != chain[-1]:
+            grown = False
+            for i, other in enumerate(open_):
+                if other[0] == chain[-1] or other[-1] == chain[-1]:
+                    chain += (other if other[0] == chain[-1] else other[::-1])[1:]
+                    open_.pop(i)
+                    grown = True
+                    break
+        if len(chain) >= 4 and chain[0] == chain[-1]:
+            closed.append(tuple(chain))
+    return closed
+
+
 def _free_raster(world: World, cell_m: float) -> tuple[NDArray[np.bool_], NDArray[np.float64]]:
     """(H, W) bool raster of the free floor (row: y, column: x) and its (H * W, 2) cell centres, row-major."""
     if not (math.isfinite(cell_m) and cell_m > 0.0):
         msg = f"free_floor_grid: cell_m must be a positive number of metres, got {cell_m!r}"
         raise InputError(msg)
-    outlines = [w.points for w in world.walls if len(w.points) >= 4 and w.points[0] == w.points[-1]]
+    outlines = closed_outlines([w.points for w in world.walls])
     if not outlines:
         msg = f"world '{world.name}' has no closed wall outline; coverage needs a bounded floor"
         raise InputError(msg)

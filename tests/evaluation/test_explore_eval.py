@@ -15,6 +15,7 @@ from imgnav.adapters.recording_robot import RecordingRobot, command_bumped, read
 from imgnav.control.robot import Motion, SimRobot
 from imgnav.errors import DriverError, InputError
 from imgnav.evaluation.explore import (
+    closed_outlines,
     coverage_floor,
     coverage_of_frames,
     free_floor_grid,
@@ -153,3 +154,12 @@ def test_recording_robot_marks_bumped_and_failed_commands(tmp_path: Path) -> Non
         robot.move(0.1)
     assert read_commands(tmp_path / "lost.mcap") == ["move 0.100 failed"]
     assert not command_bumped("move 0.100 failed") and not command_bumped("")
+
+
+def test_walls_of_several_materials_chain_into_one_closed_outline() -> None:
+    south = ((0.0, 0.0), (4.0, 0.0))  # a panelled wall, drawn apart from the painted rest
+    rest = ((0.0, 0.0), (0.0, 3.0), (4.0, 3.0), (4.0, 0.0))  # meets it at both ends, drawn the other way
+    partition = ((2.0, 3.0), (2.0, 2.0))  # an open wall inside: bounds nothing
+    outlines = closed_outlines([south, rest, partition])
+    assert len(outlines) == 1 and outlines[0][0] == outlines[0][-1] and len(outlines[0]) == 5
+    assert closed_outlines([south, partition]) == []  # no chain closes: no outline
