@@ -4,13 +4,15 @@ Targets: the learned floor (issue 21) <= 25 ms per 320x240 frame and <= 40 ms pe
 printed beside the classical method (issue 4: <= 10 and <= 33 ms). Frames are the floor views of
 the lab-teach sample run (scaled up for 640x480). The ratio of a learned row is against the
 classical row of the same size; of a classical or s08 640x480 row, against its 320x240 row. The
-peak rows run each method alone in a fresh process and report its peak resident memory (MB).
+peak row runs each method alone in a fresh interpreter (this module only) over 20 frames at 640x480
+and reports its peak resident memory (MB), against the classical method's.
 """
 
 from __future__ import annotations
 
-import multiprocessing
 import resource
+import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -66,7 +68,22 @@ def _peak_mb(method: FloorMethod) -> float:
     """Peak resident memory (MB) of a process that perceives the frames at 640x480 with ``method``."""
     cv2.setNumThreads(1)
     _median_ms(_frames()[:20], 2, method)
+    # VmHWM, not ru_maxrss: Linux carries ru_maxrss over from the parent across fork and exec
+    status = Path("/proc/self/status")
+    if status.exists():
+        for line in status.read_text().splitlines():
+            if line.startswith("VmHWM:"):
+                return float(line.split()[1]) / 1024.0
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def _peak_in_fresh_process(method: FloorMethod) -> float:
+    """:func:`_peak_mb` in a new interpreter that imports only this module (not the other benchmarks)."""
+    here = str(Path(__file__).parent)
+    code = (f"import sys; sys.path.insert(0, {here!r}); import perception; from imgnav.params import FloorMethod; "
+            f"print(perception._peak_mb(FloorMethod({method.value!r})))")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    return float(done.stdout.strip().splitlines()[-1])
 
 
 def rows() -> list[Row]:
@@ -78,10 +95,7 @@ def rows() -> list[Row]:
     for i, (size, target) in enumerate((("320x240", 25), ("640x480", 40))):
         out.append((f"perceive {size} learned", f"median ms/frame <= {target}, vs classical", learned[i],
                     learned[i] / classical[i]))
-    peaks = {}
-    for method in (FloorMethod.CLASSICAL, FloorMethod.LEARNED):
-        with multiprocessing.get_context("spawn").Pool(1) as pool:  # a fresh process each: its own peak
-            peaks[method] = pool.apply(_peak_mb, (method,))
+    peaks = {method: _peak_in_fresh_process(method) for method in (FloorMethod.CLASSICAL, FloorMethod.LEARNED)}
     out.append(("peak memory learned", "MB resident, vs classical", peaks[FloorMethod.LEARNED],
                 peaks[FloorMethod.LEARNED] / peaks[FloorMethod.CLASSICAL]))  # fmt: skip
     for method in (FloorMethod.CLASSICAL, FloorMethod.S08):
