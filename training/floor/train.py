@@ -52,8 +52,10 @@ def _loss(logits: torch.Tensor, y: torch.Tensor) -> torch.Tensor:
     return bce + 0.5 * dice.mean()
 
 
-def _batches(images: np.ndarray, masks: np.ndarray, idx: np.ndarray, size: int):
-    for i in range(0, len(idx) - size + 1, size):
+def _batches(images: np.ndarray, masks: np.ndarray, idx: np.ndarray, size: int, whole: bool = True):
+    """Batches of ``size`` over ``idx``; the last, shorter one too unless ``whole`` (training: full batches only)."""
+    stop = len(idx) - size + 1 if whole else len(idx)
+    for i in range(0, stop, size):
         sel = idx[i:i + size]
         yield (torch.from_numpy(images[sel]).permute(0, 3, 1, 2).float(),
                torch.from_numpy(masks[sel]).unsqueeze(1).float())
@@ -77,7 +79,7 @@ def mean_iou(net: FloorNet, images: np.ndarray, masks: np.ndarray) -> float:
     net.eval()
     ious = []
     with torch.no_grad():
-        for x, y in _batches(images, masks, np.arange(len(images)), 50):
+        for x, y in _batches(images, masks, np.arange(len(images)), 50, whole=False):  # every sample counts
             pred = net(x) > 0.0
             truth = y > 0.5
             inter = (pred & truth).sum((1, 2, 3)).float()
