@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -10,10 +9,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from imgnav.control.robot import Robot
-from imgnav.params import FloorMethod, Params
+from imgnav.params import Params
 from imgnav.perception.floor import FloorModel, segment_floor
-from imgnav.perception.floor_adapt import keep_view, learn_from_drive
-from imgnav.perception.floor_learned import load_floor_net
 from imgnav.perception.floor_model import learn_floor_region
 from imgnav.perception.frontier import Frontier, detect_frontiers
 from imgnav.perception.horizon import merge_polar, polar_from_mask
@@ -76,8 +73,6 @@ def observe(robot: Robot, model: FloorModel | None, params: Params, camera_heigh
     first = previous is None and bool(cap.first_stop_pans_rad)
     pans: tuple[float, ...] = cap.first_stop_pans_rad if first else cap.floor_pans_rad
     floor_views = tuple(robot.capture(pan, cap.floor_tilt_rad) for pan in pans)
-    if previous is not None:
-        model = _adapt_to_drive(model, previous, odom, params, camera_height_m, robot.calibration)
     masks, model = _segment(floor_views, model, params)
     learned = False
     evidence = (_evidence(floor_views, masks, previous, checks, odom, params, camera_height_m, robot.calibration)
@@ -99,22 +94,6 @@ def observe(robot: Robot, model: FloorModel | None, params: Params, camera_heigh
     frontiers = tuple(detect_frontiers(polar, params.frontier, 0.0, params.explore.open_view_frontiers))
     panorama = tuple(robot.capture(pan, 0.0) for pan in panorama_pans_rad(cap.panorama_pans))
     return Observation(odom, polar, frontiers, floor_views, panorama, learned), model
-
-
-def _adapt_to_drive(model: FloorModel | None, previous: Observation, odom: Pose2D, params: Params,
-                    camera_height_m: float, calibration: CameraCalibration) -> FloorModel | None:  # fmt: skip
-    """The learned floor's session colours taught by the drive since the previous stop (floor_adapt.py).
-
-    The previous stop's floor views, whose floor the robot's body swept on its way here (straight
-    from that stop's odometry pose to this one), label those pixels floor. Other methods: unchanged.
-    """
-    if model is None or params.floor.method is not FloorMethod.LEARNED or params.floor.adapt_weight <= 0.0:
-        return model
-    net = load_floor_net(params.floor.learned_model)
-    views = [keep_view(f.image, net.probability(f.image), f.calibration or calibration, f.head, camera_height_m,
-                       previous.odom) for f in previous.floor_views if f.head is not None]  # fmt: skip
-    driven = learn_from_drive(model.driven, views, previous.odom, odom, params.explore.robot_radius_m, params.floor)
-    return dataclasses.replace(model, driven=driven)
 
 
 _SURE = 0.5  # a view segmented with less confidence (its seed's agreement with the model) is segmented again

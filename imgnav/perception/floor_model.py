@@ -112,5 +112,4 @@ def learn_floor_region(model: FloorModel, image_bgr: NDArray[np.uint8], region: 
     new = histogram_from_bins(bins[region], n_bins(params))
     background = np.where(new > entropy_threshold(new, params.entropy_scale), 0.05, 1.0) * model.background_hist
     return FloorModel(floor_hist=blend_histograms(model.floor_hist, new, rate),
-                      background_hist=background / background.sum(), frames=model.frames + 1,
-                      driven=model.driven)  # fmt: skip
+                      background_hist=background / background.sum(), frames=model.frames + 1)  # fmt: skip

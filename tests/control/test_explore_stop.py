@@ -11,7 +11,7 @@ from imgnav.adapters.world_files import load_world
 from imgnav.control.anchor import AnchoredRobot
 from imgnav.control.explore_stop import observe
 from imgnav.control.robot import SimRobot
-from imgnav.params import FloorMethod, Params
+from imgnav.params import Params
 from imgnav.perception.floor import FloorModel, segment_floor
 from imgnav.session import Pose2D
 
@@ -46,23 +46,3 @@ def test_a_check_s_view_along_the_drive_teaches_the_next_stop_a_new_floor(oak: F
         assert truth is not None and truth.floor_mask is not None
         mask = segment_floor(after.floor_views[1].image, model).mask
         assert (mask & truth.floor_mask).sum() > 0.8 * truth.floor_mask.sum()  # the view ahead: floor, vinyl too
-
-
-@pytest.mark.parametrize("method", [FloorMethod.LEARNED, FloorMethod.CLASSICAL])
-def test_the_learned_floor_learns_the_floor_driven_over_since_the_last_stop(method: FloorMethod) -> None:
-    floor = dataclasses.replace(Params().floor, method=method)
-    params = dataclasses.replace(Params(), floor=floor)
-    sim = SimRobot(load_world("corridor-t"), start=Pose2D(7.5, 5.0, math.pi / 2), seed=0)
-    robot = AnchoredRobot(sim)
-    first, model = observe(robot, None, params, sim.camera_height_m)
-    assert model is not None and model.driven is None
-    robot.move(0.5)
-    _, after = observe(robot, model, params, sim.camera_height_m, previous=first)
-    assert after is not None
-    if method is FloorMethod.LEARNED:  # the first stop's views ahead saw the 0.5 m just driven
-        assert after.driven is not None and after.driven.pixels > 0
-    else:
-        assert after.driven is None  # the colour methods do not use it
-    off = dataclasses.replace(params, floor=dataclasses.replace(floor, adapt_weight=0.0))
-    _, unadapted = observe(robot, model, off, sim.camera_height_m, previous=first)
-    assert unadapted is not None and unadapted.driven is None  # adapt_weight 0: off
