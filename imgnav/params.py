@@ -283,13 +283,13 @@ class ExploreParams:
     check_creep_m: float = 0.10  # ...the check's baseline (half the drive when that is shorter)
     check_near_tilt_rad: float = math.radians(55.0)  # ...on a step into the unknown (a frontier step, a route's
     # side-step) a second pair of views this steep sees the body's own band (floor from 0.08 m; the floor tilt's
-    # views start 0.34 m ahead: lab seed 1's bookcase corner); 0: off
+    # views start 0.34 m ahead, so an obstacle nearer than that is seen only by this pair); 0: off
     check_colour_before_creep: bool = True  # ...on a step into the unknown, no creep when the floor colours of the
-    # view before it end inside the creep (corridor-t seed 0 crept into a pillar 0.09 m ahead)
+    # view before it end inside the creep (the creep itself must not reach what the colours bound)
     check_near_on_routes: bool = True  # ...and on a route's legs too (drift may bring a leg near a corner)
     check_back_within_rad: float = math.radians(60.0)  # ...the creep goes back along the move that brought the
     # robot there, over floor just driven, when the drive turned off it by check_back_from_rad to this (negative:
-    # always forwards; lab seed 3 crept into the south wall 0.04 m away, turned 36 deg towards it)
+    # always forwards: after a turn towards a near wall, forwards may be unseen floor; back is driven floor)
     check_back_from_rad: float = math.radians(15.0)  # ...less: straight on, into the band the last check saw
     check_back_before_turn: bool = True  # ...a frontier step backs before it turns, camera panned to the drive:
     # no turn of the check's own (turning away and back cost up to 2 deg of heading); route legs as above
