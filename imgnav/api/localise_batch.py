@@ -16,7 +16,8 @@ from imgnav.adapters.frame_sources import InputFailure
 from imgnav.adapters.map_store import load_index, load_map, map_info
 from imgnav.api.batch import Executor, Job, JobOutput
 from imgnav.api.batch_runner import BatchReport, Progress, run_batch
-from imgnav.api.localise import LocaliseOptions, LocaliseReport, _mode, localise_with
+from imgnav.api.localise import LocaliseOptions, LocaliseReport, localise_with
+from imgnav.api.localise_run import _mode
 from imgnav.localise.localiser import Localiser
 from imgnav.params import Params
 

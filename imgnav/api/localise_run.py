@@ -1,0 +1,148 @@
+"""Running query images through the localiser: the options, the queries and how they are answered.
+
+What ``imgnav localise`` and ``eval localise`` share: :class:`LocaliseOptions`, opening a map's
+localiser, reading the query frames of the inputs (a session's zero-tilt frames only), and
+answering them one image at a time, a stop's views together (panorama) or re-decided by the HMM
+over the sequence. The results stay per query (``_Query``) for :mod:`imgnav.api.localise` to
+report and :mod:`imgnav.api.localise_eval` to score.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from imgnav.adapters.frame_sources import InputFailure, SourcedFrame, iter_inputs
+from imgnav.adapters.map_store import load_index, load_map
+from imgnav.graph.model import Features
+from imgnav.localise.localiser import Candidate, Localisation, Localiser, verified_score
+from imgnav.localise.sequence import hmm_nodes
+from imgnav.params import Params
+
+OnFrame = Callable[[str], None]
+PANORAMA_MAX_TILT_RAD = math.radians(1.0)  # session frames tilted more than this are floor views, not queries
+
+
+@dataclass(frozen=True, slots=True)
+class LocaliseOptions:
+    """How ``localise`` runs."""
+
+    top_k: int = 5
+    sequence: bool = False  # HMM over the query sequence ([S08]/[M07] have none; SeqSLAM-like)
+    causal: bool = False  # with ``sequence``: only past queries (live use)
+    panorama: bool = False  # localise each stop's views together (rotation-consistent)
+    params: Params = field(default_factory=Params)
+
+
+@dataclass(slots=True)
+class _Query:
+    item: SourcedFrame
+    features: Features
+    result: Localisation | None = None
+    latency_ms: float = 0.0
+
+
+def open_localiser(map_path: Path, params: Params | None = None) -> Localiser:
+    """The map and its index, ready to answer queries.
+
+    Raises:
+        MappingError: the map cannot be read or has no index.
+    """
+    graph = load_map(map_path)
+    return Localiser(graph, load_index(map_path), params or Params())
+
+
+def _queries(loc: Localiser, inputs: list[Path], failures: list[InputFailure], on_frame: OnFrame | None
+             ) -> Iterator[_Query]:  # fmt: skip
+    for item in iter_inputs(inputs):
+        if isinstance(item, InputFailure):
+            failures.append(item)
+            continue
+        head = item.frame.head
+        if item.is_session and head is not None and abs(head.tilt_rad) > PANORAMA_MAX_TILT_RAD:
+            continue  # a floor view: the map holds zero-tilt panoramas ([S08] II-C)
+        if on_frame is not None:
+            on_frame(item.frame.frame_id)
+        yield _Query(item, loc.features(item.frame.image))
+
+
+def _stops(queries: list[_Query]) -> list[list[_Query]]:
+    out: list[list[_Query]] = []
+    for q in queries:
+        f, last = q.item.frame, out[-1][-1].item if out else None
+        same = last is not None and last.source == q.item.source and f.odom is not None and last.frame.odom == f.odom
+        if same:
+            out[-1].append(q)
+        else:
+            out.append([q])
+    return out
+
+
+def _localise(loc: Localiser, inputs: list[Path], opts: LocaliseOptions, on_frame: OnFrame | None
+              ) -> tuple[list[_Query], list[InputFailure]]:  # fmt: skip
+    failures: list[InputFailure] = []
+    queries = []
+    for q in _queries(loc, inputs, failures, on_frame):
+        if len(q.features) == 0:
+            fid = q.item.frame.frame_id
+            failures.append(InputFailure(fid, f"{fid}: the query image has no SIFT features (blank, dark or too "
+                                         "small); use another image"))  # fmt: skip
+        else:
+            queries.append(q)
+    if opts.panorama:
+        _run_panoramas(loc, queries, opts)
+    else:
+        for q in queries:
+            t0 = time.perf_counter()
+            q.result = loc.localise(q.item.frame.frame_id, q.features, opts.top_k)
+            q.latency_ms = (time.perf_counter() - t0) * 1e3
+    if opts.sequence:
+        _run_sequence(loc, queries, opts)
+    return queries, failures
+
+
+def _mode(opts: LocaliseOptions) -> str:
+    seq = " + sequence" + (" (causal)" if opts.causal else "") if opts.sequence else ""
+    return ("panorama" if opts.panorama else "image") + seq
+
+
+def _run_panoramas(loc: Localiser, queries: list[_Query], opts: LocaliseOptions) -> None:
+    for stop in _stops(queries):
+        t0 = time.perf_counter()
+        views = [(q.item.frame.frame_id, q.item.frame.head.pan_rad if q.item.frame.head else 0.0, q.features)
+                 for q in stop]  # fmt: skip
+        results = loc.localise_panorama(views, opts.top_k)
+        per = (time.perf_counter() - t0) * 1e3 / len(stop)
+        for q, r in zip(stop, results, strict=True):
+            q.result, q.latency_ms = r, per
+
+
+def _run_sequence(loc: Localiser, queries: list[_Query], opts: LocaliseOptions) -> None:
+    """Re-decide each query's node with the HMM; its stored image is then that node's best match."""
+    scores = []
+    for q in queries:
+        assert q.result is not None
+        by_node: dict[int, float] = {}
+        for c in q.result.candidates:
+            by_node[c.node] = max(by_node.get(c.node, 0.0), float(c.score))
+        scores.append(by_node)
+    nodes = hmm_nodes(scores, loc.graph, opts.params.localise, opts.causal)
+    for q, node in zip(queries, nodes, strict=True):
+        assert q.result is not None
+        t0 = time.perf_counter()
+        mine = [c for c in q.result.candidates if c.node == node]
+        if not mine:  # the HMM chose a node the shortlist missed: match its views now
+            for j, view in enumerate(loc.graph.nodes[node].views):
+                matches, score, _ = verified_score(q.features, view.features, loc.params)
+                mine.append(Candidate(node, j, view.frame_id, 0.0, matches, score))
+        best = max(mine, key=lambda c: (c.score, c.similarity))
+        others = tuple(c for c in q.result.candidates if c is not best)
+        q.result = Localisation(q.result.query, best.score >= loc.params.localise.min_score, best,
+                                (best, *others)[: opts.top_k], q.result.keypoints)  # fmt: skip
+        q.latency_ms += (time.perf_counter() - t0) * 1e3
+
+
+__all__ = ["PANORAMA_MAX_TILT_RAD", "LocaliseOptions", "OnFrame", "open_localiser"]
