@@ -24,12 +24,6 @@ class RandomWalkParams:
 class CaptureParams:
     """What the robot photographs at each stop ([S08] Fig. 3 and Sect. II-C)."""
 
-    floor_tilt_rad: float = math.radians(30.0)  # [S08] Fig. 3: floor view tilted down
-    floor_pans_rad: tuple[float, ...] = (math.radians(-50.0), 0.0, math.radians(50.0))  # cover the front
-    # exploration's first stop looks all round (the head's +-170 deg), so what lies behind the start is a frontier too
-    first_stop_pans_rad: tuple[float, ...] = tuple(math.radians(a) for a in (-165.0, -110.0, -55.0, 0.0, 55.0, 110.0,
-                                                                              165.0))
-    panorama_pans: int = 8  # [S08] II-C: zero-tilt panorama, 8 x 45 deg
     stop_spacing_m: float = 0.50  # [S08] Alg. 1: stop every 0.5 m to capture
 
 
@@ -201,7 +195,6 @@ class GraphParams:
     weight_initial: float = 100.0  # [M07] IV: initial edge weight
     weight_step: float = 10.0  # [M07] IV: -10 when an edge is used, +10 when it is not
     weight_remove: float = 150.0  # [M07] IV: an edge whose weight goes above this is removed
-    station_marker_id: int = -1  # [M07] III-C: the station's ArUco (DICT_4X4_50) id; -1 = any marker
 
 
 # --- localisation ([S08] II-D, [M07] Eq. 4); owned by imgnav/localise/ ---
@@ -247,8 +240,6 @@ class HomeParams:
     """[M07] III-C homing: localise, plan to a station node, servo, approach the marker."""
 
     weights: str = "m07"  # route weights: "m07" (learned) or "s08" (travel time)
-    station_marker_id: int = 3  # the station's ArUco id (DICT_4X4_50); aibo-arena's is 3
-    robot_radius_m: float = 0.20  # the body's footprint radius (imgnav.sim RobotParams.radius_m)
     stop_gap_m: float = 0.10  # final approach: stop with the body this far from the station's front face
     max_shortcut_m: float = 0.6  # loop/recognised edges longer than this are not driven (may cross obstacles)
     dock_range_m: float = 1.4  # station nodes whose views show the marker this near are the route's targets
@@ -269,7 +260,6 @@ class ExploreParams:
 
     max_stops: int = 400  # the run ends after this many stops (nodes)
     max_distance_m: float = 400.0  # ...or after driving this far
-    robot_radius_m: float = 0.20  # the body's footprint radius (the simulator's RobotParams.radius_m)
     clearance_m: float = 0.10  # kept beyond the radius from the measured range d(theta) along a drive
     reached_radius_m: float = 0.40  # a frontier whose target has a node this near is explored
     seen_beyond_m: float = 0.50  # ...or whose target a later view sees free at least this far beyond it

@@ -29,9 +29,17 @@ def test_string_fields_take_strings_only() -> None:
         params_from_dict({"explore": {"backtrack": 3}}, "x")
 
 
-def test_capture_pans_in_degrees() -> None:
-    p = params_from_dict({"capture": {"floor_pans_deg": [-45, 0, 45]}}, "x")
-    assert p.capture.floor_pans_rad == pytest.approx(tuple(math.radians(a) for a in (-45, 0, 45)))
+def test_angles_in_degrees() -> None:
+    p = params_from_dict({"frontier": {"min_width_deg": 45}}, "x")
+    assert p.frontier.min_width_rad == pytest.approx(math.radians(45.0))
+
+
+@pytest.mark.parametrize("key", [("capture", "floor_pans_deg"), ("explore", "robot_radius_m"),
+                                 ("home", "station_marker_id"), ("graph", "station_marker_id")])
+def test_robot_fields_point_to_the_profile(key: tuple[str, str]) -> None:
+    """What describes the robot lives in the robot model; a params file that sets it is told where it went."""
+    with pytest.raises(ConfigError, match=rf"'{key[0]}\.{key[1]}' describes the robot: set it in the robot profile"):
+        params_from_dict({key[0]: {key[1]: 1}}, "x")
 
 
 @pytest.mark.parametrize(

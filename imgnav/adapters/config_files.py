@@ -23,13 +23,14 @@ import numpy as np
 import yaml
 
 from imgnav.errors import CalibrationError
-from imgnav.session.calibration import CameraCalibration, RobotProfile
+from imgnav.robot import RobotModel
+from imgnav.robot.profile import model_from_dict
+from imgnav.session.calibration import CameraCalibration
 from imgnav.session.calibration_schema import (
     calibration_from_opencv_dict,
     calibration_from_ros_dict,
     ros_dict_from_calibration,
 )
-from imgnav.session.robot_schema import robot_profile_from_dict
 
 _CALIB_HINT = "pass --calib with a ROS camera_info YAML or an OpenCV calibration file"
 _PROFILE_HINT = "pass --robot with a robot profile TOML"
@@ -92,15 +93,15 @@ def save_calibration(calib: CameraCalibration, path: Path) -> None:
         raise CalibrationError(msg) from err
 
 
-def load_robot_profile(path: Path) -> RobotProfile:
-    """Read a robot profile TOML.
+def load_robot_profile(path: Path) -> RobotModel:
+    """Read a robot profile TOML into the robot model.
 
     Args:
-        path: a TOML file with top-level keys ``camera_height_m``, ``floor_tilt_deg``,
-            ``pan_angles_deg``, ``robot_width_m``, ``wheel_base_m`` and optional ``name``.
+        path: a TOML file whose top-level keys are :class:`RobotModel` fields (angles as ``_deg``
+            keys, in degrees) and an optional ``name``; see :mod:`imgnav.robot.profile`.
 
     Returns:
-        The profile, angles in radians; missing keys take the :class:`RobotProfile` defaults.
+        The model, angles in radians; missing keys take the :class:`RobotModel` defaults.
 
     Raises:
         CalibrationError: the file is missing, unreadable, not valid TOML, or a key is unknown
@@ -113,7 +114,7 @@ def load_robot_profile(path: Path) -> RobotProfile:
     except tomllib.TOMLDecodeError as err:
         msg = f"{source}: TOML syntax error: {err}; fix the file"
         raise CalibrationError(msg) from err
-    return robot_profile_from_dict(data, source)
+    return model_from_dict(data, source)
 
 
 class _RosDumper(yaml.SafeDumper):

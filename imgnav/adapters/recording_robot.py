@@ -21,8 +21,8 @@ from imgnav.adapters.mcap import ImageFormat, SessionWriter
 from imgnav.adapters.mcap.decoding import ChannelDecoders
 from imgnav.adapters.mcap.messages import string_from_msg
 from imgnav.adapters.mcap.scan import McapScan
-from imgnav.control.robot import Motion, Robot
 from imgnav.errors import SessionError
+from imgnav.robot import Motion, Robot
 from imgnav.session import CameraCalibration, Frame, Pose2D
 
 COMMAND_TOPIC = "/imgnav/command"

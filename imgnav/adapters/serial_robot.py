@@ -15,12 +15,15 @@ a repeat without executing it twice), then :class:`DriverTimeoutError`. ``$STOP`
 :meth:`SerialRobot.close` (also via the context manager and ``atexit``) and whenever a call
 fails, KeyboardInterrupt included. A lost camera stream stops the robot and raises
 :class:`LinkError`.
+
+Every line sent and received is logged at DEBUG (``imgnav -vv drive ...``), a resent request at INFO.
 """
 
 from __future__ import annotations
 
 import atexit
 import contextlib
+import logging
 import threading
 import time
 from collections.abc import Iterator
@@ -32,7 +35,6 @@ import serial
 
 from imgnav.adapters.camera_source import FrameStream
 from imgnav.adapters.robot_protocol import ProtocolError, encode_command, parse_reply
-from imgnav.control.robot import Motion
 from imgnav.control.robot_messages import (
     SEQ_MAX,
     Ack,
@@ -52,7 +54,10 @@ from imgnav.control.robot_messages import (
     Velocity,
 )
 from imgnav.errors import DriverError, DriverTimeoutError, LinkError
+from imgnav.robot import Motion
 from imgnav.session import CameraCalibration, Frame, HeadAngles, Pose2D
+
+log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True, slots=True)
@@ -192,13 +197,16 @@ class SerialRobot:
         except (serial.SerialException, OSError) as err:
             msg = f"robot link '{self.port_name}' failed while writing ({err}); check the cable"
             raise LinkError(msg) from err
+        log.debug("sent %s", _shown(line))
 
     def _request(self, command: Command, timeout_s: float) -> Reply:
         name = type(command).__name__
         line = encode_command(command)
         expected = _REPLY_KINDS[type(command)]
         with self._request_lock:
-            for _attempt in range(2):
+            for attempt in range(2):
+                if attempt:
+                    log.info("no reply to %s within %g s; sending it again", _shown(line), timeout_s)
                 self._write(line)
                 reply = self._await_reply(command.seq, expected, timeout_s)
                 if reply is not None:
@@ -234,7 +242,10 @@ class SerialRobot:
         self._buffer.extend(chunk)
         *lines, rest = self._buffer.split(b"\n")
         self._buffer = bytearray(rest[-400:])
-        return [bytes(line) for line in lines]
+        received = [bytes(line) for line in lines]
+        for line in received:
+            log.debug("received %s", _shown(line))
+        return received
 
     def _heartbeat_loop(self) -> None:
         period_s = self.params.watchdog_s / 3.0
@@ -249,6 +260,11 @@ _REPLY_KINDS: dict[type[Command], type[Reply]] = {
     Velocity: Ack, MoveBy: Done, TurnBy: Done, PointHead: Done,
     OdomRequest: OdomReport, StopNow: Ack, Heartbeat: Ack, StatusRequest: StatusReport,
 }  # fmt: skip
+
+
+def _shown(line: bytes) -> str:
+    """A protocol line as text for the log: without its line ending, unprintable bytes escaped."""
+    return line.rstrip(b"\r\n").decode("ascii", "backslashreplace")
 
 
 def _motion(reply: Reply) -> Motion:

@@ -30,14 +30,14 @@ from imgnav.api.drive_route import RouteRun, goal_node, goto, home_run, marker_g
 from imgnav.api.drive_status import DriveStatus, OnStatus, Watched
 from imgnav.api.graph import params_json
 from imgnav.control.explore import ExplorePolicy, ExploreStop, explore
-from imgnav.control.robot import Robot
 from imgnav.errors import ConfigError, LocalisationError, MappingError
 from imgnav.graph.model import MapGraph
 from imgnav.graph.plan import station_nodes
 from imgnav.localise.index import RetrievalIndex, train_index
 from imgnav.localise.localiser import Localiser
 from imgnav.params import Params
-from imgnav.session import CameraCalibration, RobotProfile
+from imgnav.robot import Robot, RobotModel
+from imgnav.session import CameraCalibration
 
 ACTIONS = ("explore", "goto", "home")
 DEFAULT_MARKER = "aibo-arena"  # the simulator's station marker (imgnav.sim draws it)
@@ -51,7 +51,7 @@ class DriveRequest:
         port: the robot's serial device or a pyserial URL (``imgnav sim serve`` prints one).
         camera: what ``cv2.VideoCapture`` opens: a device index, a file or a URL.
         calibration: the camera's intrinsics.
-        profile: the robot's geometry (camera height).
+        profile: the robot model (camera height, floor tilt and pans, radius, head limits, station marker).
         action: ``explore``, ``goto`` or ``home``.
         map_path: explore: the map to write; goto and home: the map to drive on (home rewrites it).
         record: the MCAP file to record into.
@@ -63,7 +63,7 @@ class DriveRequest:
     port: str
     camera: str
     calibration: CameraCalibration
-    profile: RobotProfile = field(default_factory=RobotProfile)
+    profile: RobotModel = field(default_factory=RobotModel)
     action: str = "explore"
     map_path: Path | None = None
     record: Path | None = None
@@ -162,7 +162,7 @@ def drive_explore(request: DriveRequest, on_status: OnStatus | None = None) -> D
             watched.report("")
 
         watched.phase = "stop 1"
-        result = explore(watched, params, request.policy, camera_height_m=request.profile.camera_height_m,
+        result = explore(watched, params, request.policy, body=request.profile,
                          on_stop=stopped)  # fmt: skip
     map_path = None
     if request.map_path is not None:
@@ -213,7 +213,7 @@ def drive_home(request: DriveRequest, on_status: OnStatus | None = None) -> Driv
     marker = marker_geometry(request.marker)
     with _linked(request, on_status) as link:
         link.robot.nodes = len(graph.nodes)
-        run = home_run(link.robot, graph, localiser, marker, request.params)
+        run = home_run(link.robot, graph, localiser, marker, request.params, request.profile)
     saved = save_map(run.graph, path, tool_version=__version__, index=index) if run.graph is not None else None
     return _route_report(request, run, graph, saved, link, time.monotonic() - t0)
 

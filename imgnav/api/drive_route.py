@@ -24,7 +24,7 @@ from imgnav.adapters.image_files import read_image
 from imgnav.adapters.world_files import load_world
 from imgnav.api.drive_status import Watched
 from imgnav.control.home import MAX_REPLANS, drivable, home, localise_here
-from imgnav.control.home_marker import MarkerGeometry, marker_from_station
+from imgnav.control.home_marker import MarkerGeometry
 from imgnav.control.servo import Servo
 from imgnav.control.servo_geometry import compose, pose_from_relative
 from imgnav.errors import ConfigError, LocalisationError, MappingError, NoRouteError
@@ -32,7 +32,9 @@ from imgnav.graph.model import MapGraph
 from imgnav.graph.plan import Planner, RouteWeights
 from imgnav.localise.localiser import Localiser
 from imgnav.params import Params
+from imgnav.robot import RobotModel
 from imgnav.session import Pose2D
+from imgnav.sim.station_marker import marker_from_station
 
 
 @dataclass(frozen=True, slots=True)
@@ -157,11 +159,11 @@ def _follow(robot: Watched, servo: Servo, graph: MapGraph, route: tuple[int, ...
     return len(route), ""
 
 
-def home_run(robot: Watched, graph: MapGraph, localiser: Localiser, marker: MarkerGeometry, params: Params
-             ) -> RouteRun:  # fmt: skip
+def home_run(robot: Watched, graph: MapGraph, localiser: Localiser, marker: MarkerGeometry, params: Params,
+             body: RobotModel) -> RouteRun:  # fmt: skip
     """[M07] III-C homing by :func:`imgnav.control.home.home`; the updated map rides on the result."""
     robot.phase = "homing (localise, plan to the station, servo, dock)"
-    result = home(robot, graph, localiser, marker, params)
+    result = home(robot, graph, localiser, marker, params, body)
     reached = sum(s.reached for s in result.servo)
     return RouteRun("station", result.reached_station_node, result.docked, result.route, reached, result.reason,
                     result.graph, result.removed_edges)  # fmt: skip

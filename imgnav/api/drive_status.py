@@ -13,7 +13,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from imgnav.control.robot import Motion, Robot
+from imgnav.robot import Motion, Robot
 from imgnav.session import CameraCalibration, Frame, Pose2D
 
 

@@ -141,7 +141,7 @@ def _session_scores(session: Path, options: SegmentOptions) -> Iterator[_Kept]:
     found = False
     views: deque[KeptView] = deque(maxlen=ADAPT_VIEWS)
     last_odom: Pose2D | None = None
-    half_width = options.robot.robot_width_m / 2.0
+    half_width = options.robot.radius_m
     for frame in open_session(session, options.selection).frames():
         if options.adapt and frame.odom is not None:  # learn from the drive since the last frame, before this one
             if last_odom is not None and model is not None and views:

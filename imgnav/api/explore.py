@@ -22,13 +22,13 @@ from imgnav.adapters.recording_robot import RecordingRobot, command_bumped, read
 from imgnav.adapters.world_files import load_world
 from imgnav.api.graph import params_json
 from imgnav.control.explore import ExploreEnd, ExplorePolicy, ExploreResult, explore
-from imgnav.control.robot import Robot, SimRobot
 from imgnav.errors import ExitCode, ImgnavError, InputError, LocalisationError
 from imgnav.evaluation.explore import CoverageFloor, ExploreScore, coverage_floor, score_exploration, score_recording
 from imgnav.evaluation.explore_picture import draw_coverage
 from imgnav.localise.index import RetrievalIndex, train_index
 from imgnav.params import Params
-from imgnav.session import RobotProfile
+from imgnav.robot import Robot, RobotModel
+from imgnav.sim.sim_robot import SimRobot
 from imgnav.sim.world import World
 
 COVERAGE_TARGET = 0.95  # the issue's must-show: explored when 95 % of the free floor was seen
@@ -47,6 +47,7 @@ class ExploreRequest:
         output: the map file to write (HDF5, with the retrieval index); None: no file.
         record: the MCAP file to record every frame (with ground truth) and command to; None: none.
         picture: the PNG to draw the coverage in (seen / missed floor, the path); None: none.
+        robot: the robot model the simulated robot is built from.
     """
 
     world: str
@@ -57,6 +58,7 @@ class ExploreRequest:
     output: Path | None = None
     record: Path | None = None
     picture: Path | None = None
+    robot: RobotModel = field(default_factory=RobotModel)
 
 
 @dataclass(frozen=True, slots=True)
@@ -123,18 +125,18 @@ def explore_sim(request: ExploreRequest) -> ExploreReport:
     """
     params = _resolved(request)
     world = load_world(request.world)
-    sim = SimRobot(world, seed=request.seed)
+    sim = SimRobot(world, seed=request.seed, model=request.robot)
     rng = np.random.default_rng(request.seed)
     recorder = None
     if request.record is not None:
-        recorder = RecordingRobot(sim, request.record, _record_metadata(request, sim.camera_height_m))
+        recorder = RecordingRobot(sim, request.record, _record_metadata(request, request.robot.camera_height_m))
     robot: Robot = recorder if recorder is not None else sim
     try:
-        result = explore(robot, params, ExplorePolicy(request.policy), camera_height_m=sim.camera_height_m, rng=rng)
+        result = explore(robot, params, ExplorePolicy(request.policy), body=request.robot, rng=rng)
     finally:
         record = recorder.close() if recorder is not None else None
-    floor = coverage_floor(world, params.explore.robot_radius_m)
-    score = score_exploration(result, world, sim.camera_height_m, COVERAGE_TARGET, floor=floor)
+    floor = coverage_floor(world, request.robot.radius_m)
+    score = score_exploration(result, world, request.robot.camera_height_m, COVERAGE_TARGET, floor=floor)
     score = dataclasses.replace(score, collisions=sim.collisions, bumps=tuple(sim.bumps))  # every motion it stopped
     output, note = None, ""
     if request.output is not None:
@@ -251,7 +253,7 @@ def eval_explore_files(inputs: list[Path], world: str, params: Params | None = N
     """
     p = params or Params()
     the_world = load_world(world)
-    floor = coverage_floor(the_world, p.explore.robot_radius_m)
+    floor = coverage_floor(the_world, RobotModel().radius_m)
     runs: list[RunReport] = []
     maps: list[MapSummary] = []
     failures: list[InputFailure] = []
@@ -310,7 +312,7 @@ def _camera_height_m(meta: dict[str, str], run: Path) -> float:
     """The recorded camera height (``explore --record`` writes it), else the robot profile's default."""
     text = meta.get("camera_height_m")
     if text is None:
-        return RobotProfile().camera_height_m
+        return RobotModel().camera_height_m
     try:
         return float(text)
     except ValueError as err:

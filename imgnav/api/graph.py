@@ -27,6 +27,7 @@ from imgnav.graph.panorama import draw_node
 from imgnav.graph.summary import graph_stats, growth_curve
 from imgnav.localise.index import RetrievalIndex, train_index
 from imgnav.params import Params
+from imgnav.robot import RobotModel
 from imgnav.session import CameraCalibration, Frame
 
 OnFrame = Callable[[str], None]
@@ -39,6 +40,7 @@ class BuildOptions:
     builder: str = "sequence"
     params: Params = field(default_factory=Params)
     calibration: CameraCalibration | None = None  # for sessions without CameraInfo
+    robot: RobotModel = field(default_factory=RobotModel)  # the station marker id flags station nodes
 
 
 @dataclass(frozen=True, slots=True)
@@ -92,7 +94,7 @@ def build_graph(runs: list[Path], options: BuildOptions | None = None, on_frame:
         raise MappingError(msg)
     params = opts.params
     graph = MapGraph(builder=opts.builder, sources=[str(r) for r in runs], params_json=params_json(params))
-    builder = BUILDERS[opts.builder](graph, params, opts.calibration)
+    builder = BUILDERS[opts.builder](graph, params, opts.calibration, opts.robot)
     counter = [0]
     stops = 0
     events = []

@@ -6,7 +6,6 @@ station (:data:`ROUTES`; [M07]'s random walk rarely brings the robot near enough
 
 from __future__ import annotations
 
-import dataclasses
 import tempfile
 import time
 from dataclasses import dataclass, field
@@ -25,6 +24,7 @@ from imgnav.graph.plan import station_nodes
 from imgnav.localise.index import RetrievalIndex, train_index
 from imgnav.localise.localiser import Localiser
 from imgnav.params import Params
+from imgnav.robot import RobotModel
 
 # a lap of the aibo-arena pen that passes in front of the station (4.45, 3.55, facing -135 deg)
 ROUTES: dict[str, tuple[tuple[float, float], ...]] = {
@@ -46,6 +46,7 @@ class HomeRequest:
     map_path: Path | None = None
     map_stops: int = 40
     params: Params = field(default_factory=Params)
+    robot: RobotModel = field(default_factory=RobotModel)
 
 
 @dataclass(frozen=True, slots=True)
@@ -67,9 +68,7 @@ def _built_map(request: HomeRequest, folder: Path) -> MapGraph:
         csv_path.write_text("x_m,y_m\n" + "".join(f"{x},{y}\n" for x, y in route))
     run = folder / "map-run.mcap"
     record_to_file(RecordRequest(request.world, stops=request.map_stops, seed=request.seed, route=csv_path), run)
-    graph_params = dataclasses.replace(request.params.graph, station_marker_id=request.params.home.station_marker_id)
-    params = dataclasses.replace(request.params, graph=graph_params)
-    graph, _report = build_graph([run], BuildOptions(params=params))
+    graph, _report = build_graph([run], BuildOptions(params=request.params, robot=request.robot))
     return graph
 
 
@@ -107,7 +106,7 @@ def eval_home(request: HomeRequest) -> HomeReport:
         msg = f"--starts must be at least 1, got {request.starts}"
         raise InputError(msg)
     starts = sample_starts(world, region, request.starts, np.random.default_rng(request.seed))
-    evaluation = evaluate_homing(world, graph, localiser, starts, request.params, request.seed)
+    evaluation = evaluate_homing(world, graph, localiser, starts, request.params, request.seed, request.robot)
     return HomeReport(evaluation, source, len(graph.nodes), len(station_nodes(graph)),
                       time.perf_counter() - start_time)  # fmt: skip
 

@@ -25,7 +25,8 @@ from imgnav.perception.frontier import Frontier, detect_frontiers
 from imgnav.perception.horizon import merge_polar, polar_from_mask
 from imgnav.perception.overlay import overlay_floor
 from imgnav.perception.polar_plot import draw_polar
-from imgnav.session import CameraCalibration, Frame, HeadAngles, PolarRange, RobotProfile
+from imgnav.robot import RobotModel
+from imgnav.session import CameraCalibration, Frame, HeadAngles, PolarRange
 
 OnFrame = Callable[[str], None]  # called with each frame id as it is done
 
@@ -43,7 +44,7 @@ class SegmentOptions:
     # learned method, sessions (eval segment): learn the floor the robot drove over (floor_adapt.py),
     # with the robot's camera height and width
     adapt: bool = False
-    robot: RobotProfile = field(default_factory=RobotProfile)
+    robot: RobotModel = field(default_factory=RobotModel)
 
 
 @dataclass(frozen=True, slots=True)
@@ -197,7 +198,7 @@ def group_stops(items: Iterator[tuple[SourcedFrame, FloorResult, PolarRange]]) -
 class HorizonOptions:
     """How ``horizons`` runs: segmentation options plus the robot and, for images, a calibration."""
 
-    robot: RobotProfile = field(default_factory=RobotProfile)
+    robot: RobotModel = field(default_factory=RobotModel)
     calibration: CameraCalibration | None = None
     segment: SegmentOptions = field(default_factory=lambda: SegmentOptions(floor_views_only=True))
 

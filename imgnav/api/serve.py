@@ -17,11 +17,11 @@ from pathlib import Path
 
 from imgnav.adapters.sim_server import LockedServer, MjpegStream, RobotPty, link_path, serve_robot, unlink_path
 from imgnav.adapters.world_files import load_world
-from imgnav.control.robot import SimRobot
 from imgnav.control.robot_server import RobotServer, ServerParams
 from imgnav.errors import ConfigError
 from imgnav.evaluation.home import station_gap_m
 from imgnav.session import Pose2D
+from imgnav.sim.sim_robot import SimRobot
 
 OnEvent = Callable[[str], None]
 

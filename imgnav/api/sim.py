@@ -120,7 +120,8 @@ def record_to_file(request: RecordRequest, output: Path, on_progress: Progress |
     scene = Scene.from_world(load_world(request.world))
     waypoints = read_waypoints(request.route) if request.route is not None else None
     params = replace(request.params, effects=request.effects)
-    per_stop = len(params.capture.floor_pans_rad) + params.capture.panorama_pans
+    body = params.robot.body
+    per_stop = len(body.floor_pans_rad) + body.panorama_pans
     total = per_stop * request.stops
     meta = {"command": "sim record", "world": request.world, "seed": str(request.seed),
             "route": str(request.route or "random"), "stops": str(request.stops)}  # fmt: skip

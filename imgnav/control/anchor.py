@@ -17,8 +17,8 @@ from __future__ import annotations
 import dataclasses
 import math
 
-from imgnav.control.robot import Motion, Robot
 from imgnav.control.servo_geometry import compose
+from imgnav.robot import Motion, Robot
 from imgnav.session import CameraCalibration, Frame, Pose2D
 
 _IDENTITY = Pose2D(0.0, 0.0, 0.0)

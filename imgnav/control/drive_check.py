@@ -18,12 +18,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from imgnav.control.explore_frontier import Point, free_distance_m, near_range_m, seen_range_m
-from imgnav.control.robot import Robot
 from imgnav.control.servo_geometry import compose
 from imgnav.params import Params
 from imgnav.perception.floor import FloorModel, segment_floor
 from imgnav.perception.horizon import polar_from_mask
 from imgnav.perception.parallax import ground_evidence, obstacle_point
+from imgnav.robot import Robot, RobotModel
 from imgnav.session import CameraCalibration, Frame, HeadAngles, Pose2D
 
 
@@ -51,7 +51,7 @@ class DriveCheck(Protocol):
     def __call__(self, distance_m: float, creep_m: float, unknown: bool = False) -> CheckResult: ...
 
 
-def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_height_m: float, distance_m: float,
+def check_drive(robot: Robot, model: FloorModel | None, params: Params, body: RobotModel, distance_m: float,
                 creep_m: float, unknown: bool = False, back_turn_rad: float | None = None) -> CheckResult:  # fmt: skip
     """Look along the heading, creep ``creep_m``, look again: how far the rest of a ``distance_m`` drive is free.
 
@@ -67,8 +67,8 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
     Args:
         robot: the robot, turned to the drive's heading.
         model: the carried floor model (None: every pixel is taken for floor by colour).
-        params: capture (the floor tilt), floor, parallax and explore (radius and clearance) parameters.
-        camera_height_m: h, metres.
+        params: floor, parallax and explore (clearance) parameters.
+        body: the robot model (camera height h, floor tilt, radius).
         distance_m: the whole drive, metres, creep included.
         creep_m: the check's baseline, metres.
         unknown: a step into the unknown (a frontier step, a route's side-step), not a leg driven before: the crept
@@ -87,13 +87,13 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
         view's floor colours end in the drive's band; with the obstacle points that cut it, which a
         later drive keeps clear of (:meth:`imgnav.control.explore_run.ExploreRun.allowed_m`).
     """
-    e, tilts = params.explore, _tilts(params, unknown)
+    e, tilts = params.explore, _tilts(params, body, unknown)
     before, start = [robot.capture(0.0, tilt) for tilt in tilts], robot.odometry()
-    half = e.robot_radius_m + e.clearance_m
+    half = body.radius_m + e.clearance_m
     if unknown and model is not None and e.check_colour_before_creep and back_turn_rad is None:
         calib = before[0].calibration or robot.calibration
         mask = segment_floor(before[0].image, model, params.floor).mask
-        if colour_free_m(mask, calib, HeadAngles(0.0, tilts[0]), camera_height_m, params) - half < creep_m:
+        if colour_free_m(mask, calib, HeadAngles(0.0, tilts[0]), body, params) - half < creep_m:
             return CheckResult(0.0, 0.0, False, tuple(before))  # the floor by colour ends inside the creep
     if back_turn_rad is None:
         if robot.move(creep_m).bumped:
@@ -113,14 +113,14 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, camera_h
         here = robot.odometry()  # (the nearer view's place, ahead of the robot now; the rest of the drive from here)
         ahead, rest = _ahead_m(here, at), distance_m + _ahead_m(here, start)
     pans = (0.0, 0.0 if back_turn_rad is None else back_turn_rad)
-    free, points = _judge(robot, model, params, camera_height_m, (later, earlier), tilts, pans, forward, at, 0.0,
+    free, points = _judge(robot, model, params, body, (later, earlier), tilts, pans, forward, at, 0.0,
                           (ahead, rest), unknown)  # fmt: skip
     if back_turn_rad is None:
         return CheckResult(free, creep_m, False, (*before, *now), tuple(points))
     return CheckResult(free, distance_m - rest, False, (*before, *now), tuple(points), creep_m)  # (crept about 0)
 
 
-def check_drive_before_turn(robot: Robot, model: FloorModel | None, params: Params, camera_height_m: float,
+def check_drive_before_turn(robot: Robot, model: FloorModel | None, params: Params, body: RobotModel,
                             distance_m: float, creep_m: float, turn_rad: float, unknown: bool = False
                             ) -> CheckResult:  # fmt: skip
     """:func:`check_drive` backing along the line the robot came by, before it turns ``turn_rad`` to the drive.
@@ -135,7 +135,7 @@ def check_drive_before_turn(robot: Robot, model: FloorModel | None, params: Para
     Returns:
         As :func:`check_drive`, the rest of the drive measured from where the robot stands after it.
     """
-    tilts = _tilts(params, unknown)
+    tilts = _tilts(params, body, unknown)
     before, start = [robot.capture(turn_rad, tilt) for tilt in tilts], robot.odometry()
     if robot.move(-creep_m).bumped:
         return CheckResult(0.0, -creep_m, True, tuple(before))
@@ -145,20 +145,20 @@ def check_drive_before_turn(robot: Robot, model: FloorModel | None, params: Para
     here = robot.odometry()
     drive = here.yaw_rad + turn_rad  # (the heading the caller turns to)
     ahead, rest = _ahead_m(here, start, drive), distance_m + _ahead_m(here, start, drive)
-    free, points = _judge(robot, model, params, camera_height_m, (before, now), tilts, (turn_rad, turn_rad),
+    free, points = _judge(robot, model, params, body, (before, now), tilts, (turn_rad, turn_rad),
                           start.relative_to(crept), start, turn_rad, (ahead, rest), unknown)  # fmt: skip
     return CheckResult(free, distance_m - rest, False, (*before, *now), tuple(points), creep_m)
 
 
-def _tilts(params: Params, unknown: bool) -> tuple[float, ...]:
+def _tilts(params: Params, body: RobotModel, unknown: bool) -> tuple[float, ...]:
     """A check's view tilts: the floor tilt, and the steep one on a step into the unknown (on route legs too
     with ``explore.check_near_on_routes``)."""
-    cap, e = params.capture, params.explore
+    cap, e = body, params.explore
     steep = (unknown or e.check_near_on_routes) and e.check_near_tilt_rad > 0.0
     return (cap.floor_tilt_rad, e.check_near_tilt_rad) if steep else (cap.floor_tilt_rad,)
 
 
-def _judge(robot: Robot, model: FloorModel | None, params: Params, camera_height_m: float,
+def _judge(robot: Robot, model: FloorModel | None, params: Params, body: RobotModel,
            pair: tuple[list[Frame], list[Frame]], tilts: tuple[float, ...], pans: tuple[float, float], forward: Pose2D,
            at: Pose2D, bearing_rad: float, reach: tuple[float, float], unknown: bool
            ) -> tuple[float, list[Point]]:  # fmt: skip
@@ -167,7 +167,7 @@ def _judge(robot: Robot, model: FloorModel | None, params: Params, camera_height
     ``bearing_rad`` of ``at``'s frame; ``reach``: (how far ``at`` lies ahead of the robot along the drive, the
     rest of the drive from the robot). Returns the free metres from the robot and the obstacle points
     (odometry frame)."""
-    half = params.explore.robot_radius_m + params.explore.clearance_m
+    half = body.radius_m + params.explore.clearance_m
     ahead, rest = reach
     c, s = math.cos(bearing_rad), math.sin(bearing_rad)
     free, points = rest, list[Point]()
@@ -177,8 +177,8 @@ def _judge(robot: Robot, model: FloorModel | None, params: Params, camera_height
         if model is not None:
             mask = segment_floor(seen.image, model, params.floor).mask
         evidence = ground_evidence(seen.image, prior.image, calib, head, HeadAngles(pans[1], tilts[k]), forward,
-                                   camera_height_m, mask, params.parallax)  # fmt: skip
-        point = obstacle_point(evidence, calib, head, camera_height_m, bearing_rad, half, rest - ahead + half,
+                                   body.camera_height_m, mask, params.parallax)  # fmt: skip
+        point = obstacle_point(evidence, calib, head, body.camera_height_m, bearing_rad, half, rest - ahead + half,
                                params.parallax, bare_blocks=k == 0)  # fmt: skip
         if point is not None:
             free = min(free, ahead + point[0] * c + point[1] * s - half)
@@ -186,7 +186,7 @@ def _judge(robot: Robot, model: FloorModel | None, params: Params, camera_height
                 seen_at = compose(at, Pose2D(point[0], point[1], 0.0))  # the point in the odometry frame
                 points.append((seen_at.x_m, seen_at.y_m))
         if k == 0 and model is not None and unknown:
-            free = min(free, ahead + colour_free_m(mask, calib, head, camera_height_m, params, bearing_rad) - half)
+            free = min(free, ahead + colour_free_m(mask, calib, head, body, params, bearing_rad) - half)
     return free, points
 
 
@@ -196,7 +196,7 @@ def _ahead_m(here: Pose2D, point: Pose2D, heading_rad: float | None = None) -> f
     return (point.x_m - here.x_m) * math.cos(yaw) + (point.y_m - here.y_m) * math.sin(yaw)
 
 
-def colour_free_m(mask: NDArray[np.bool_], calib: CameraCalibration, head: HeadAngles, camera_height_m: float,
+def colour_free_m(mask: NDArray[np.bool_], calib: CameraCalibration, head: HeadAngles, body: RobotModel,
                    params: Params, bearing_rad: float = 0.0) -> float:  # fmt: skip
     """How far the drive's band is floor by colour ([S08] II-A, B) in the view straight along it.
 
@@ -206,9 +206,9 @@ def colour_free_m(mask: NDArray[np.bool_], calib: CameraCalibration, head: HeadA
     only, not a route's leg: a leg was driven before, and the adapting colour model may
     have forgotten a floor it crossed (the lab's carpet), blocking legs that are free.
     """
-    polar = polar_from_mask(mask, calib, head, camera_height_m, params.horizon)
-    sight = (calib, head.tilt_rad, camera_height_m)
-    half = params.explore.robot_radius_m + params.explore.clearance_m
+    polar = polar_from_mask(mask, calib, head, body.camera_height_m, params.horizon)
+    sight = (calib, head.tilt_rad, body.camera_height_m)
+    half = body.radius_m + params.explore.clearance_m
     return free_distance_m(polar, bearing_rad, half, seen_range_m(*sight), near_range_m(*sight))
 
 

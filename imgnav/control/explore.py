@@ -30,12 +30,12 @@ from imgnav.control.explore_route import (
     servo_route,
 )
 from imgnav.control.explore_run import SAME_PLACE_M, ExploreEnd, ExplorePolicy, ExploreResult, ExploreRun, ExploreStop
-from imgnav.control.robot import Robot
 from imgnav.control.servo_geometry import wrap
 from imgnav.errors import ConfigError, NoRouteError
 from imgnav.graph.model import MapGraph
 from imgnav.graph.plan import Planner, Route
 from imgnav.params import Params
+from imgnav.robot import Robot, RobotModel
 from imgnav.session import Pose2D
 
 OnStop = Callable[[ExploreStop, int], None]  # each stop as it is made, with the frontiers still open
@@ -214,7 +214,7 @@ def _random_step(run: ExploreRun, here: ExploreStop, rng: np.random.Generator) -
 
 
 def explore(robot: Robot, params: Params | None = None, policy: ExplorePolicy = ExplorePolicy.FRONTIER, *,
-            camera_height_m: float = 0.40, rng: np.random.Generator | None = None,
+            body: RobotModel | None = None, rng: np.random.Generator | None = None,
             follower: RouteFollower | None = None, on_stop: OnStop | None = None) -> ExploreResult:  # fmt: skip
     """Explore until nothing is left or a limit is hit; the map grows at every stop ([S08] Alg. 1).
 
@@ -222,7 +222,7 @@ def explore(robot: Robot, params: Params | None = None, policy: ExplorePolicy = 
         robot: any :class:`Robot` (simulated in process, or the serial driver).
         params: all stage parameters; ``explore`` holds the limits and safety margins.
         policy: ``frontier`` ([S08] Alg. 1) or ``random`` ([M07] III-A).
-        camera_height_m: h, the camera centre above the floor, metres.
+        body: the robot model (default: :class:`RobotModel`'s defaults, the simulator's robot).
         rng: the random walk's draws (default: seed 0).
         follower: how a backtracking route is driven (default: ``explore.backtrack`` of :data:`FOLLOWERS`).
         on_stop: called after every stop with it and the number of frontiers still open (a live panel).
@@ -245,7 +245,7 @@ def explore(robot: Robot, params: Params | None = None, policy: ExplorePolicy = 
             msg = f"unknown explore.backtrack {p.explore.backtrack!r}; choose one of {', '.join(FOLLOWERS)}"
             raise ConfigError(msg)
         follower = FOLLOWERS[p.explore.backtrack]
-    run = ExploreRun(AnchoredRobot(robot), p, camera_height_m)
+    run = ExploreRun(AnchoredRobot(robot), p, body or RobotModel())
     here: ExploreStop | None = run.stop(None)
     while here is not None:
         if on_stop is not None:

@@ -160,6 +160,7 @@ class FrontierBook:
 
     Attributes:
         params: clearance and the "explored" radii.
+        radius_m: the robot's footprint radius (the robot model's), metres.
         seen_m: the floor views' reach, metres (:func:`seen_range_m`).
         near_m: the nearest floor they see, metres (:func:`near_range_m`).
         poses: each node's odometry pose, by node id.
@@ -168,6 +169,7 @@ class FrontierBook:
     """
 
     params: ExploreParams
+    radius_m: float
     seen_m: float
     near_m: float = 0.0
     poses: list[Pose2D] = field(default_factory=list)
@@ -211,7 +213,7 @@ class FrontierBook:
 
     @property
     def clearance_m(self) -> float:
-        return self.params.robot_radius_m + self.params.clearance_m
+        return self.radius_m + self.params.clearance_m
 
     def explored(self, target: Point, only: int | None, boundary: Boundary | None = None) -> bool:
         """A node lies within ``reached_radius_m`` of ``target``, or a stop (all, or just ``only``) sees past it.

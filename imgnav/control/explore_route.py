@@ -16,12 +16,12 @@ from typing import Protocol
 
 from imgnav.control.drive_check import DriveCheck
 from imgnav.control.heading import heading_drift_rad
-from imgnav.control.robot import Motion, Robot
 from imgnav.control.servo import Servo
 from imgnav.control.servo_geometry import compose, pose_from_relative, wrap
 from imgnav.graph.features import SiftExtractor
 from imgnav.graph.model import MapGraph, RelativePose
 from imgnav.params import Params
+from imgnav.robot import Motion, Robot
 from imgnav.session import CameraCalibration, Frame, Pose2D
 
 

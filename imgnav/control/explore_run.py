@@ -21,12 +21,13 @@ from imgnav.control.explore_frontier import (
     near_range_m,
     seen_range_m,
 )
-from imgnav.control.explore_stop import Observation, observe
 from imgnav.control.servo_geometry import compose, wrap
 from imgnav.graph.build import SequenceBuilder, Stop
 from imgnav.graph.model import EdgeKind, MapGraph, PoseSource
 from imgnav.params import Params
 from imgnav.perception.floor import FloorModel, segment_floor
+from imgnav.perception.stop import Observation, observe
+from imgnav.robot import RobotModel
 from imgnav.session import Frame, HeadAngles, Pose2D
 
 
@@ -76,12 +77,12 @@ class ExploreResult:
 class ExploreRun:
     """The state one exploration carries: map, open list, floor model, bookkeeping."""
 
-    def __init__(self, robot: AnchoredRobot, params: Params, camera_height_m: float) -> None:
-        self.robot, self.params, self.camera_height_m = robot, params, camera_height_m
+    def __init__(self, robot: AnchoredRobot, params: Params, body: RobotModel) -> None:
+        self.robot, self.params, self.body = robot, params, body
         self.graph = MapGraph(builder="sequence")
-        self.builder = SequenceBuilder(self.graph, params, robot.calibration)
-        sight = (robot.calibration, params.capture.floor_tilt_rad, camera_height_m)
-        self.book = FrontierBook(params.explore, seen_range_m(*sight), near_range_m(*sight))
+        self.builder = SequenceBuilder(self.graph, params, robot.calibration, body)
+        sight = (robot.calibration, body.floor_tilt_rad, body.camera_height_m)
+        self.book = FrontierBook(params.explore, body.radius_m, seen_range_m(*sight), near_range_m(*sight))
         self.model: FloorModel | None = None
         self.stops: list[ExploreStop] = []
         self.driven: set[tuple[int, int]] = set()  # node pairs the robot drove between in a straight line
@@ -105,7 +106,9 @@ class ExploreRun:
         (``same_place``: the robot stands where that node was made, back there by a route)."""
         previous = self.stops[-1].observation if self.stops else None
         checks = () if same_place else tuple(self.looks)  # (a route's arrival re-anchors: its looks' poses are old)
-        obs, self.model = observe(self.robot, self.model, self.params, self.camera_height_m, previous, checks)
+        robot = self.robot
+        obs, self.model = observe(robot.capture, robot.odometry(), robot.calibration, self.model, self.params,
+                                  self.body, previous, checks)  # fmt: skip
         self.builder.add(Stop(list(obs.panorama)))
         node = len(self.graph.nodes) - 1
         if linked_from is not None and not same_place and self.params.explore.visual_heading:
@@ -165,7 +168,7 @@ class ExploreRun:
 
     def felt(self, pose: Pose2D, sign: float) -> None:
         """Remember a bump at ``pose`` (driving forwards, ``sign`` +1, or backwards, -1): the body's edge there."""
-        reach = sign * self.params.explore.robot_radius_m
+        reach = sign * self.body.radius_m
         self.contacts.append((pose.x_m + reach * math.cos(pose.yaw_rad), pose.y_m + reach * math.sin(pose.yaw_rad)))
 
     def limit(self) -> ExploreEnd | None:
@@ -183,7 +186,7 @@ class ExploreRun:
         point a recent drive check saw there (:meth:`obstacles`).
         """
         e = self.params.explore
-        half = e.robot_radius_m + e.clearance_m
+        half = self.body.radius_m + e.clearance_m
         free = free_distance_m(observation.polar, bearing_rad, half, self.book.seen_m, self.book.near_m)
         felt = contact_distance_m(self.obstacles(), observation.odom, bearing_rad, half, self.keep_m)
         return min(free, felt) - half
@@ -192,7 +195,7 @@ class ExploreRun:
     def keep_m(self) -> float:
         """How near a drive may bring the body to a point it already stands inside the clearance of
         (:func:`contact_distance_m`): the radius and half the clearance."""
-        return self.params.explore.robot_radius_m + self.params.explore.clearance_m / 2.0
+        return self.body.radius_m + self.params.explore.clearance_m / 2.0
 
     def obstacles(self) -> list[Point]:
         """What bounds a drive besides the plot: every felt bump, and the obstacle points the drive checks saw
@@ -214,13 +217,13 @@ class ExploreRun:
         The stop's floor views saw the drive's direction at some pan, often near an image edge;
         a view centred on it, segmented with the carried model, catches an obstacle they missed.
         """
-        tilt = self.params.capture.floor_tilt_rad
+        tilt = self.body.floor_tilt_rad
         frame = self.robot.capture(0.0, tilt)
         result = segment_floor(frame.image, self.model, self.params.floor)
         if result.blocked:
             return 0.0
         calib = frame.calibration or self.robot.calibration
-        free = colour_free_m(result.mask, calib, HeadAngles(0.0, tilt), self.camera_height_m, self.params)
+        free = colour_free_m(result.mask, calib, HeadAngles(0.0, tilt), self.body, self.params)
         return free - self.book.clearance_m
 
     def check(self, distance_m: float, creep_m: float) -> CheckResult:
@@ -244,7 +247,7 @@ class ExploreRun:
                 e.check_back_within_rad:  # fmt: skip
             return None
         return self._booked(self._kept(check_drive_before_turn(self.robot, self.model, self.params,
-                                                               self.camera_height_m, distance_m, creep_m, turn_rad,
+                                                               self.body, distance_m, creep_m, turn_rad,
                                                                unknown=True)))  # fmt: skip
 
     def route_check(self, distance_m: float, creep_m: float, unknown: bool = False) -> CheckResult:
@@ -268,7 +271,7 @@ class ExploreRun:
         e = self.params.explore
         back = self.robot.turn_since_move(e.check_back_within_rad, creep_m)
         back = None if back is None or abs(back) < e.check_back_from_rad else back
-        return self._kept(check_drive(self.robot, self.model, self.params, self.camera_height_m, distance_m, creep_m,
+        return self._kept(check_drive(self.robot, self.model, self.params, self.body, distance_m, creep_m,
                                       unknown, back))  # fmt: skip
 
     def _kept(self, result: CheckResult) -> CheckResult:

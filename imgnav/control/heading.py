@@ -16,11 +16,11 @@ import math
 
 import numpy as np
 
-from imgnav.control.robot import Robot
 from imgnav.control.servo_geometry import wrap
 from imgnav.graph.features import SiftExtractor, descriptor_matrix, ratio_matches
 from imgnav.graph.model import Features, MapGraph
 from imgnav.params import FeatureParams
+from imgnav.robot import Robot
 from imgnav.session import CameraCalibration
 from imgnav.session.calibration import normalised_from_pixels
 

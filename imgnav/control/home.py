@@ -33,7 +33,6 @@ import numpy as np
 
 from imgnav.control.home_dock import DockResult, dock, sighting_in_robot
 from imgnav.control.home_marker import MarkerGeometry, MarkerSighting, sight_marker
-from imgnav.control.robot import Robot
 from imgnav.control.servo import Servo, ServoResult, ServoStatus
 from imgnav.control.servo_geometry import compose, pose_from_relative, wrap
 from imgnav.errors import LocalisationError, NoRouteError
@@ -42,6 +41,7 @@ from imgnav.graph.plan import Planner, station_nodes
 from imgnav.graph.weights import update_weights
 from imgnav.localise.localiser import Localiser
 from imgnav.params import HomeParams, Params
+from imgnav.robot import Robot, RobotModel
 from imgnav.session.calibration import CameraCalibration
 from imgnav.session.model import Pose2D
 
@@ -112,13 +112,14 @@ def marker_range_m(graph: MapGraph, node: int, calib: CameraCalibration, marker:
     return math.inf if seen is None else seen.range_m
 
 
-def dock_targets(graph: MapGraph, calib: CameraCalibration, marker: MarkerGeometry, params: Params) -> list[int]:
+def dock_targets(graph: MapGraph, calib: CameraCalibration, marker: MarkerGeometry, params: Params,
+                 body: RobotModel) -> list[int]:
     """Station nodes ([M07] III-C) from which the marker is near enough to dock: within ``dock_range_m``.
 
     Every station node when none is that near (or the stored images cannot be read).
     """
     stations = station_nodes(graph)
-    ranges = {n: marker_range_m(graph, n, calib, marker, params.home.station_marker_id) for n in stations}
+    ranges = {n: marker_range_m(graph, n, calib, marker, body.station_marker_id) for n in stations}
     near = [n for n in stations if ranges[n] <= params.home.dock_range_m]
     return near or stations
 
@@ -141,7 +142,8 @@ def localise_here(robot: Robot, localiser: Localiser, graph: MapGraph) -> tuple[
     return node, Pose2D(0.0, 0.0, math.atan2(s, c))
 
 
-def home(robot: Robot, graph: MapGraph, localiser: Localiser, marker: MarkerGeometry, params: Params) -> HomeResult:
+def home(robot: Robot, graph: MapGraph, localiser: Localiser, marker: MarkerGeometry, params: Params,
+         body: RobotModel) -> HomeResult:
     """Drive the robot to the charging station ([M07] III-C), docking by its marker.
 
     Each try plans from a node (the localised one, or the one a blocked drive rejoined) and
@@ -154,11 +156,12 @@ def home(robot: Robot, graph: MapGraph, localiser: Localiser, marker: MarkerGeom
         localiser: answers panoramas against ``graph`` (its index).
         marker: the station marker's metric geometry.
         params: servo, home, graph (weights) and feature params.
+        body: the robot model (its radius, head limits, camera height and station marker id).
     """
     hp = params.home
     out = copy_weights(graph)
     servo = Servo(graph, localiser.features, params)
-    targets = dock_targets(graph, robot.calibration, marker, params)
+    targets = dock_targets(graph, robot.calibration, marker, params, body)
     results: list[ServoResult] = []
     removed: list[tuple[int, int]] = []
     blocked: set[tuple[int, int]] = set()
@@ -176,7 +179,7 @@ def home(robot: Robot, graph: MapGraph, localiser: Localiser, marker: MarkerGeom
             return HomeResult(False, False, route, tuple(results), None, str(err), out, tuple(removed))
         k = _follow(robot, servo, out, route, guess, params, results, removed)
         if results[-1].reached:
-            result = _dock_from(robot, graph, route[-1], results[-1].pose, marker, hp)
+            result = _dock_from(robot, graph, route[-1], results[-1].pose, marker, hp, body)
             why = "" if result.docked else result.reason
             return HomeResult(True, result.docked, route, tuple(results), result, why, out, tuple(removed))
         at = None
@@ -188,18 +191,18 @@ def home(robot: Robot, graph: MapGraph, localiser: Localiser, marker: MarkerGeom
     return HomeResult(False, False, route, tuple(results), None, why, out, tuple(removed))
 
 
-def _dock_from(robot: Robot, graph: MapGraph, node: int, pose: Pose2D, marker: MarkerGeometry, hp: HomeParams
-               ) -> DockResult:  # fmt: skip
+def _dock_from(robot: Robot, graph: MapGraph, node: int, pose: Pose2D, marker: MarkerGeometry, hp: HomeParams,
+               body: RobotModel) -> DockResult:  # fmt: skip
     """Dock from station node ``node`` with the robot at ``pose`` there.
 
     [M07] III-C: at the last vertex the station is seen; where its stored views saw the marker,
     carried to the robot's pose, is where the head looks first.
     """
-    seen = marker_in_node(graph, node, robot.calibration, marker, hp.station_marker_id)
+    seen = marker_in_node(graph, node, robot.calibration, marker, body.station_marker_id)
     if seen is None:
-        return dock(robot, marker, hp, None)
+        return dock(robot, marker, hp, body, None)
     here = sighting_in_robot(seen, pose)
-    return dock(robot, marker, hp, math.atan2(here.y_m, here.x_m), here.range_m)
+    return dock(robot, marker, hp, body, math.atan2(here.y_m, here.x_m), here.range_m)
 
 
 def rejoin(robot: Robot, servo: Servo, graph: MapGraph, route: tuple[int, ...], k: int, results: list[ServoResult],

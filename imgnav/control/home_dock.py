@@ -19,16 +19,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from imgnav.control.home_marker import MarkerGeometry, MarkerSighting, sight_marker
-from imgnav.control.robot import Robot
 from imgnav.control.servo_geometry import wrap
 from imgnav.graph.model import RelativePose
 from imgnav.params import HomeParams
+from imgnav.robot import Robot, RobotModel
 from imgnav.session.calibration import CameraCalibration
 from imgnav.session.model import Pose2D
 
-CAMERA_HEIGHT_M = 0.40  # the camera centre's height, to tilt the head at a near marker
-MAX_TILT_RAD = math.radians(50.0)
-MAX_PAN_RAD = math.radians(170.0)
+MAX_TILT_RAD = math.radians(50.0)  # the steepest look at a near marker (within the head's tilt limit)
 MAX_STEP_M = 1.0
 
 
@@ -47,47 +45,48 @@ def goal_from_sighting(s: MarkerSighting, standoff_m: float) -> tuple[float, flo
     return s.x_m + standoff_m * math.cos(s.normal_rad), s.y_m + standoff_m * math.sin(s.normal_rad)
 
 
-def scan_pans_rad(calib: CameraCalibration, hp: HomeParams) -> list[float]:
+def scan_pans_rad(calib: CameraCalibration, hp: HomeParams, body: RobotModel) -> list[float]:
     """Pans over the head's range, at least ``search_pans`` and at most half the horizontal field of view apart."""
     half_fov = math.atan(calib.width_px / 2.0 / calib.fx)
-    count = max(hp.search_pans, math.ceil(2.0 * MAX_PAN_RAD / half_fov) + 1)
-    return [float(a) for a in np.linspace(-MAX_PAN_RAD, MAX_PAN_RAD, count)]
+    count = max(hp.search_pans, math.ceil((body.pan_max_rad - body.pan_min_rad) / half_fov) + 1)
+    return [float(a) for a in np.linspace(body.pan_min_rad, body.pan_max_rad, count)]
 
 
-def _look(robot: Robot, marker: MarkerGeometry, hp: HomeParams, bearing: float | None, range_m: float
-          ) -> MarkerSighting | None:  # fmt: skip
+def _look(robot: Robot, marker: MarkerGeometry, hp: HomeParams, body: RobotModel, bearing: float | None,
+          range_m: float) -> MarkerSighting | None:  # fmt: skip
     """Sight the marker toward ``bearing`` (or scan the head's pans when unknown)."""
-    drop = CAMERA_HEIGHT_M - marker.centre_height_m
-    tilt = min(math.atan2(drop, max(range_m, 0.1)), MAX_TILT_RAD)
-    pans = ([max(-MAX_PAN_RAD, min(MAX_PAN_RAD, bearing))] if bearing is not None
-            else scan_pans_rad(robot.calibration, hp))  # fmt: skip
+    drop = body.camera_height_m - marker.centre_height_m
+    tilt = max(body.tilt_min_rad, min(math.atan2(drop, max(range_m, 0.1)), MAX_TILT_RAD, body.tilt_max_rad))
+    pans = ([max(body.pan_min_rad, min(body.pan_max_rad, bearing))] if bearing is not None
+            else scan_pans_rad(robot.calibration, hp, body))  # fmt: skip
     for pan in sorted(pans, key=abs):
         frame = robot.capture(float(pan), tilt)
-        seen = sight_marker(frame.image, robot.calibration, float(pan), tilt, marker, hp.station_marker_id)
+        seen = sight_marker(frame.image, robot.calibration, float(pan), tilt, marker, body.station_marker_id)
         if seen is not None:
             return seen
     return None
 
 
-def dock(robot: Robot, marker: MarkerGeometry, hp: HomeParams, guess_bearing_rad: float | None,
+def dock(robot: Robot, marker: MarkerGeometry, hp: HomeParams, body: RobotModel, guess_bearing_rad: float | None,
          guess_range_m: float = 1.5) -> DockResult:  # fmt: skip
-    """Drive to ``robot_radius_m + stop_gap_m`` in front of the marker; never raises for a lost marker.
+    """Drive to the body's radius plus ``stop_gap_m`` in front of the marker; never raises for a lost marker.
 
     Args:
         robot: the robot.
         marker: the marker's metric geometry.
         hp: standoff, tolerance, cycles and scan.
+        body: the robot model (radius, head limits, camera height, station marker id).
         guess_bearing_rad: where the marker should be, robot frame (None: scan).
         guess_range_m: how far (tilts the first look).
     """
-    standoff = hp.robot_radius_m + hp.stop_gap_m
+    standoff = body.radius_m + hp.stop_gap_m
     known: MarkerSighting | None = None
     bearing, range_m = guess_bearing_rad, guess_range_m
     misses = 0
     for attempt in range(1, hp.approach_attempts + 1):
-        seen = _look(robot, marker, hp, bearing, range_m)
+        seen = _look(robot, marker, hp, body, bearing, range_m)
         if seen is None and bearing is not None:
-            seen = _look(robot, marker, hp, None, range_m)  # the estimate was off: scan
+            seen = _look(robot, marker, hp, body, None, range_m)  # the estimate was off: scan
         if seen is None:
             misses += 1
             if known is None or misses >= 2:

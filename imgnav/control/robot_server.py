@@ -22,7 +22,6 @@ import math
 from collections import OrderedDict
 from dataclasses import dataclass
 
-from imgnav.control.robot import Motion, Robot
 from imgnav.control.robot_messages import (
     Ack,
     Command,
@@ -42,6 +41,7 @@ from imgnav.control.robot_messages import (
     TurnBy,
     Velocity,
 )
+from imgnav.robot import Motion, Robot
 from imgnav.session import Frame
 
 _REPLY_CACHE = 16  # motion replies kept for retries

@@ -24,12 +24,12 @@ from enum import StrEnum
 import numpy as np
 from numpy.typing import NDArray
 
-from imgnav.control.robot import Robot
 from imgnav.control.servo_geometry import MapPoints, compose, points_from_views, pose_from_points, wrap
 from imgnav.graph.features import descriptor_matrix, ratio_matches
 from imgnav.graph.model import Features, MapGraph, RelativePose
 from imgnav.graph.relpose import pair_pose
 from imgnav.params import Params
+from imgnav.robot import Robot
 from imgnav.session.calibration import normalised_from_pixels
 from imgnav.session.model import Pose2D
 

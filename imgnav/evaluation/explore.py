@@ -26,13 +26,14 @@ from numpy.typing import NDArray
 from imgnav.control.explore import ExploreResult
 from imgnav.errors import InputError
 from imgnav.graph.build import StopAssembler
-from imgnav.params import ExploreParams, GraphParams
+from imgnav.params import GraphParams
+from imgnav.robot import RobotModel
 from imgnav.session import Frame, Pose2D
 from imgnav.sim.geometry import inside_polygon, station_obstacle
 from imgnav.sim.world import World
 
 DEFAULT_CELL_M = 0.05  # coverage grid resolution
-ROBOT_RADIUS_M = ExploreParams().robot_radius_m  # the body that must fit to reach a cell
+ROBOT_RADIUS_M = RobotModel().radius_m  # the body that must fit to reach a cell (the default robot model's)
 
 
 @dataclass(frozen=True, slots=True)

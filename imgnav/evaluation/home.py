@@ -14,16 +14,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from imgnav.control.home import home
-from imgnav.control.home_marker import marker_from_station
-from imgnav.control.robot import SimRobot
 from imgnav.errors import InputError
 from imgnav.graph.model import MapGraph
 from imgnav.localise.localiser import Localiser
 from imgnav.params import Params
+from imgnav.robot import RobotModel
 from imgnav.session.model import Pose2D
 from imgnav.sim.geometry import distance_to_faces, inside_polygon, station_obstacle
 from imgnav.sim.robot import RobotParams
 from imgnav.sim.scene import Scene
+from imgnav.sim.sim_robot import SimRobot
+from imgnav.sim.station_marker import marker_from_station
 from imgnav.sim.world import Station, World
 
 SUCCESS_GAP_M = 0.30  # "within 0.3 m of the station"
@@ -102,7 +103,7 @@ def sample_starts(world: World, region: tuple[float, float, float, float], count
 
 
 def evaluate_homing(world: World, graph: MapGraph, localiser: Localiser, starts: list[Pose2D], params: Params,
-                    seed: int = 0) -> HomeEval:  # fmt: skip
+                    seed: int = 0, body: RobotModel | None = None) -> HomeEval:  # fmt: skip
     """Home from each start with a :class:`SimRobot` and score the true final pose.
 
     Raises:
@@ -114,8 +115,8 @@ def evaluate_homing(world: World, graph: MapGraph, localiser: Localiser, starts:
     marker = marker_from_station(world.station)
     trials = []
     for i, start in enumerate(starts):
-        robot = SimRobot(world, start=start, seed=seed * 1000 + i)
-        result = home(robot, graph, localiser, marker, params)
+        robot = SimRobot(world, start=start, seed=seed * 1000 + i, model=body)
+        result = home(robot, graph, localiser, marker, params, robot.model)
         gap = station_gap_m(robot.true_pose, world.station, robot.params.radius_m)
         trials.append(HomeTrial(start, robot.true_pose, gap, gap <= SUCCESS_GAP_M, result.route,
                                 result.reached_station_node, result.docked, result.reason, robot.travelled_m,

@@ -33,6 +33,7 @@ from imgnav.graph.model import Edge, EdgeKind, MapGraph, Node, NodeFlag, Relativ
 from imgnav.graph.relpose import NodePose, node_pose
 from imgnav.graph.station import sees_station
 from imgnav.params import GraphParams, Params
+from imgnav.robot import RobotModel
 from imgnav.session.calibration import CameraCalibration
 from imgnav.session.model import Frame, Pose2D
 
@@ -110,9 +111,11 @@ class BuildEvent:
 
 
 class _Builder:
-    def __init__(self, graph: MapGraph, params: Params, calibration: CameraCalibration | None = None) -> None:
+    def __init__(self, graph: MapGraph, params: Params, calibration: CameraCalibration | None = None,
+                 body: RobotModel | None = None) -> None:  # fmt: skip
         self.graph = graph
         self.params = params
+        self.station_marker_id = (body or RobotModel()).station_marker_id  # [M07] III-C: flags station nodes
         self.calibration = calibration
         self.extract = SiftExtractor(params.features)
         self.now_ns = 0  # the stop being added: the stamp of the edges it makes
@@ -125,7 +128,7 @@ class _Builder:
             _ok, jpeg = cv2.imencode(".jpg", frame.image, [cv2.IMWRITE_JPEG_QUALITY, JPEG_QUALITY])
             pan = frame.head.pan_rad if frame.head is not None else 0.0
             views.append(View(frame.frame_id, pan, frame.stamp_ns, jpeg.tobytes(), self.extract(frame.image)))
-        marker = self.params.graph.station_marker_id
+        marker = self.station_marker_id
         flags = {NodeFlag.STATION} if any(sees_station(f.image, marker) for f in stop.frames) else set()
         return Node(len(self.graph.nodes), tuple(views), stop.odom, stop.frames[0].stamp_ns, stop.source, flags)
 
@@ -149,8 +152,9 @@ class _Builder:
 class SequenceBuilder(_Builder):
     """[S08] II-C: each stop a node, edges along the route, loop closures to strongly matching old nodes."""
 
-    def __init__(self, graph: MapGraph, params: Params, calibration: CameraCalibration | None = None) -> None:
-        super().__init__(graph, params, calibration)
+    def __init__(self, graph: MapGraph, params: Params, calibration: CameraCalibration | None = None,
+                 body: RobotModel | None = None) -> None:  # fmt: skip
+        super().__init__(graph, params, calibration, body)
         self._last: dict[int, int] = {}  # source -> its last node
 
     def add(self, stop: Stop) -> list[BuildEvent]:
@@ -202,8 +206,9 @@ class IncrementalBuilder(_Builder):
     anywhere in a small arena, and the graph would never grow.
     """
 
-    def __init__(self, graph: MapGraph, params: Params, calibration: CameraCalibration | None = None) -> None:
-        super().__init__(graph, params, calibration)
+    def __init__(self, graph: MapGraph, params: Params, calibration: CameraCalibration | None = None,
+                 body: RobotModel | None = None) -> None:  # fmt: skip
+        super().__init__(graph, params, calibration, body)
         self._last: int | None = None
         self._index: cv2.FlannBasedMatcher | None = None
         self._owner = np.zeros(0, np.int64)  # vertex of each indexed descriptor
@@ -287,7 +292,8 @@ class IncrementalBuilder(_Builder):
         self._index, self._owner = index, np.concatenate(owners)
 
 
-BUILDERS: dict[str, Callable[[MapGraph, Params, CameraCalibration | None], SequenceBuilder | IncrementalBuilder]] = {
+BUILDERS: dict[str, Callable[[MapGraph, Params, CameraCalibration | None, RobotModel | None],
+                             SequenceBuilder | IncrementalBuilder]] = {
     "sequence": SequenceBuilder,
     "incremental": IncrementalBuilder,
 }

@@ -3,7 +3,7 @@
 Pure data and pure functions; reading and writing files lives in ``imgnav.adapters``.
 """
 
-from imgnav.session.calibration import CameraCalibration, DistortionModel, RobotProfile
+from imgnav.session.calibration import CameraCalibration, DistortionModel
 from imgnav.session.model import Frame, GroundTruth, HeadAngles, Pose2D
 from imgnav.session.polar import PolarRange
 from imgnav.session.summary import DamageReport, SessionInfo, TopicInfo
@@ -17,7 +17,6 @@ __all__ = [
     "HeadAngles",
     "PolarRange",
     "Pose2D",
-    "RobotProfile",
     "SessionInfo",
     "TopicInfo",
 ]

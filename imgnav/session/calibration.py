@@ -135,35 +135,3 @@ def pixels_from_normalised(xy: NDArray[np.floating], calib: CameraCalibration) -
         zero = np.zeros(3)
         dist, _ = cv2.projectPoints(homogeneous.reshape(-1, 1, 3), zero, zero, calib.K, calib.D)
     return np.asarray(dist, dtype=np.float64).reshape(-1, 2)
-
-@dataclass(frozen=True, slots=True)
-class RobotProfile:
-    """The robot's geometry, as [S08] Sect. II-B and Fig. 2 need it.
-
-    Attributes:
-        camera_height_m: height h of the camera centre above the floor.
-        floor_tilt_rad: tilt beta of the floor-view images (down positive).
-        pan_angles_rad: pan angles alpha of one panorama, left positive.
-        robot_width_m: the robot's width, for free-gap tests.
-        wheel_base_m: distance between the drive wheels.
-    """
-
-    camera_height_m: float = 0.40
-    floor_tilt_rad: float = math.radians(30.0)
-    pan_angles_rad: tuple[float, ...] = tuple(math.radians(a) for a in (-90.0, -45.0, 0.0, 45.0, 90.0))
-    robot_width_m: float = 0.40
-    wheel_base_m: float = 0.33
-
-    def __post_init__(self) -> None:
-        for name in ("camera_height_m", "robot_width_m", "wheel_base_m"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0.0):
-                msg = f"robot profile: {name} must be a positive number of metres, got {value}"
-                raise CalibrationError(msg)
-        if not -math.pi / 2 < self.floor_tilt_rad < math.pi / 2:
-            tilt_deg = math.degrees(self.floor_tilt_rad)
-            msg = f"robot profile: floor tilt must lie within (-90, 90) degrees, got {tilt_deg:.1f}"
-            raise CalibrationError(msg)
-        if not self.pan_angles_rad:
-            msg = "robot profile: pan_angles_deg must list at least one angle"
-            raise CalibrationError(msg)

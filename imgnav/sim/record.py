@@ -32,8 +32,7 @@ class RecordParams:
     Attributes:
         capture: what is photographed at each stop.
         walk: the [M07] random-walk policy (for ``waypoints=None``).
-        robot: body, encoder noise, head limits.
-        camera_height_m: h above the floor.
+        robot: the robot model (camera height, floor and panorama pans, body, head limits) and encoder noise.
         effects: exposure, noise, blur, JPEG of the camera.
         capture_s: time one capture takes (head move and exposure).
         speed_mps: driving speed, for stamps.
@@ -42,16 +41,9 @@ class RecordParams:
     capture: CaptureParams = field(default_factory=CaptureParams)
     walk: RandomWalkParams = field(default_factory=RandomWalkParams)
     robot: RobotParams = field(default_factory=RobotParams)
-    camera_height_m: float = 0.40
     effects: SensorEffects = field(default_factory=SensorEffects)
     capture_s: float = 0.1
     speed_mps: float = 0.3
-
-
-def panorama_pans_rad(count: int) -> tuple[float, ...]:
-    """``count`` pans evenly around the circle, offset by half a step so none lands on +-180 deg."""
-    step = 2.0 * math.pi / count
-    return tuple(-math.pi + step * (k + 0.5) for k in range(count))
 
 
 @dataclass
@@ -72,7 +64,8 @@ def _capture(
     hfov = 2.0 * math.atan(camera.calibration.width_px / 2.0 / camera.calibration.fx)
     for k, pan in enumerate(pans):
         state = point_head(state, pan, tilt, params.robot)
-        view = render_view(scene, camera, state.pose, state.head, params.camera_height_m, params.effects, rng)
+        height_m = params.robot.body.camera_height_m
+        view = render_view(scene, camera, state.pose, state.head, height_m, params.effects, rng)
         ranges = true_ranges(scene, state.pose, pan, hfov, camera.calibration.width_px)
         truth = GroundTruth(pose=state.pose, floor_mask=view.floor_mask, ranges=ranges)
         frame = Frame(f"{stop:04d}-{label}{k}", clock.advance(params.capture_s), view.image,
@@ -123,8 +116,9 @@ def record(
     p = params or RecordParams()
     x, y, yaw = scene.world.start
     clock = _Clock()
-    floor = (p.capture.floor_pans_rad, p.capture.floor_tilt_rad)
-    pano = (panorama_pans_rad(p.capture.panorama_pans), 0.0)
+    body = p.robot.body
+    floor = (body.floor_pans_rad, body.floor_tilt_rad)
+    pano = (body.panorama_pans_rad, 0.0)
     states = _stops(scene, spawn(Pose2D(x, y, yaw), p.robot, rng), waypoints, p, clock, rng)
     for stop, state in zip(range(stops), states, strict=False):
         for pans_tilt, label in ((floor, "floor"), (pano, "pano")):

@@ -13,12 +13,13 @@ coincides with the world frame at :func:`spawn` unless another start is given.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numpy.typing import NDArray
 
 from imgnav.errors import ConfigError, InputError
+from imgnav.robot.model import RobotModel
 from imgnav.session.model import HeadAngles, Pose2D
 from imgnav.sim.geometry import FaceKind, Faces, distance_to_faces, inside_polygon
 from imgnav.sim.world import Point2
@@ -26,46 +27,57 @@ from imgnav.sim.world import Point2
 
 @dataclass(frozen=True, slots=True)
 class RobotParams:
-    """The robot's body, encoders and head (a small two-wheeled indoor robot).
+    """The simulated robot: its body and head (the robot model) and what only a simulator adds.
 
     Attributes:
-        radius_m: radius of the body's footprint disc.
-        wheel_base_m: distance between the two wheels' contact points.
+        body: the robot model (footprint, wheel base, head limits); the one description of the robot.
         wheel_scale_std: std of each wheel's systematic scale error (fraction), drawn once per robot.
         wheel_noise_std_per_sqrt_m: std of the random encoder error per sqrt(metre) of wheel travel.
-        pan_min_rad, pan_max_rad: pan limits (left positive).
-        tilt_min_rad, tilt_max_rad: tilt limits (down positive).
         collision_step_m: spacing of the collision checks along a move.
         safety_margin_m: extra clearance beyond ``radius_m`` that planners keep from faces.
     """
 
-    radius_m: float = 0.20
-    wheel_base_m: float = 0.33
+    body: RobotModel = field(default_factory=RobotModel)
     wheel_scale_std: float = 0.005  # 0.5 % per wheel: an uncalibrated robot (UMBmark-style E_d)
     wheel_noise_std_per_sqrt_m: float = 0.005
-    pan_min_rad: float = math.radians(-170.0)
-    pan_max_rad: float = math.radians(170.0)
-    tilt_min_rad: float = math.radians(-30.0)
-    tilt_max_rad: float = math.radians(60.0)
     collision_step_m: float = 0.01
     safety_margin_m: float = 0.05
 
     def __post_init__(self) -> None:
-        positive = {"radius_m": self.radius_m, "wheel_base_m": self.wheel_base_m}
-        positive["collision_step_m"] = self.collision_step_m
-        for name, value in positive.items():
-            if not (math.isfinite(value) and value > 0.0):
-                msg = f"RobotParams.{name} must be a positive number of metres, got {value!r}"
-                raise ConfigError(msg)
+        if not (math.isfinite(self.collision_step_m) and self.collision_step_m > 0.0):
+            msg = f"RobotParams.collision_step_m must be a positive number of metres, got {self.collision_step_m!r}"
+            raise ConfigError(msg)
         stds = {"wheel_scale_std": self.wheel_scale_std, "safety_margin_m": self.safety_margin_m}
         stds["wheel_noise_std_per_sqrt_m"] = self.wheel_noise_std_per_sqrt_m
         for name, value in stds.items():
             if not (math.isfinite(value) and value >= 0.0):
                 msg = f"RobotParams.{name} must be finite and >= 0, got {value!r}"
                 raise ConfigError(msg)
-        if not (self.pan_min_rad <= self.pan_max_rad and self.tilt_min_rad <= self.tilt_max_rad):
-            msg = "RobotParams head limits must satisfy pan_min_rad <= pan_max_rad and tilt_min_rad <= tilt_max_rad"
-            raise ConfigError(msg)
+
+    @property
+    def radius_m(self) -> float:
+        """The footprint disc's radius (the robot model's)."""
+        return self.body.radius_m
+
+    @property
+    def wheel_base_m(self) -> float:
+        return self.body.wheel_base_m
+
+    @property
+    def pan_min_rad(self) -> float:
+        return self.body.pan_min_rad
+
+    @property
+    def pan_max_rad(self) -> float:
+        return self.body.pan_max_rad
+
+    @property
+    def tilt_min_rad(self) -> float:
+        return self.body.tilt_min_rad
+
+    @property
+    def tilt_max_rad(self) -> float:
+        return self.body.tilt_max_rad
 
 
 @dataclass(frozen=True, slots=True)
@@ -228,7 +240,7 @@ def point_head(state: RobotState, pan_rad: float, tilt_rad: float, params: Robot
             msg = (
                 f"{name} {math.degrees(value):.1f} deg is outside the head's {name} limits "
                 f"[{math.degrees(low):.1f}, {math.degrees(high):.1f}] deg "
-                f"(RobotParams.{name}_min_rad..{name}_max_rad); ask for an angle inside them"
+                f"(the robot model's {name}_min_rad..{name}_max_rad); ask for an angle inside them"
             )
             raise InputError(msg)
     return replace(state, head=HeadAngles(pan_rad, tilt_rad))

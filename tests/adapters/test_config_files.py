@@ -11,7 +11,8 @@ import pytest
 
 from imgnav.adapters.config_files import load_calibration, load_robot_profile, save_calibration
 from imgnav.errors import CalibrationError
-from imgnav.session.calibration import CameraCalibration, DistortionModel, RobotProfile
+from imgnav.robot import RobotModel
+from imgnav.session.calibration import CameraCalibration, DistortionModel
 
 # As camera_calibration_parsers (writeCalibrationYml) writes it.
 ROS_YAML = """\
@@ -265,7 +266,7 @@ PROFILE_TOML = """\
 name = "pioneer-3dx"
 camera_height_m = 0.52
 floor_tilt_deg = 40.0
-pan_angles_deg = [-80, -40, 0, 40, 80]
+floor_pans_deg = [-80, -40, 0, 40, 80]
 robot_width_m = 0.45
 wheel_base_m = 0.38
 """
@@ -277,7 +278,7 @@ def test_load_robot_profile(tmp_path: Path) -> None:
     profile = load_robot_profile(path)
     assert profile.camera_height_m == 0.52
     assert profile.floor_tilt_rad == pytest.approx(math.radians(40.0))
-    assert profile.pan_angles_rad == pytest.approx(tuple(math.radians(a) for a in (-80, -40, 0, 40, 80)))
+    assert profile.floor_pans_rad == pytest.approx(tuple(math.radians(a) for a in (-80, -40, 0, 40, 80)))
     assert (profile.robot_width_m, profile.wheel_base_m) == (0.45, 0.38)
 
 
@@ -286,14 +287,14 @@ def test_robot_profile_defaults(tmp_path: Path) -> None:
     path.write_text("# nothing set\ncamera_height_m = 0.3\n")
     profile = load_robot_profile(path)
     assert profile.camera_height_m == 0.3
-    assert profile.floor_tilt_rad == RobotProfile().floor_tilt_rad
-    assert profile.pan_angles_rad == RobotProfile().pan_angles_rad
+    assert profile.floor_tilt_rad == RobotModel().floor_tilt_rad
+    assert profile.floor_pans_rad == RobotModel().floor_pans_rad
 
 
 def test_robot_profile_wrong_type(tmp_path: Path) -> None:
     path = tmp_path / "robot.toml"
     path.write_text(PROFILE_TOML.replace("camera_height_m = 0.52", 'camera_height_m = "0.52"'))
-    assert raised(load_robot_profile, path) == f"{path}: 'camera_height_m' must be a number, got str '0.52'"
+    assert raised(load_robot_profile, path) == f"{path}: 'camera_height_m' must be like 0.4, got str '0.52'"
 
 
 def test_robot_profile_unknown_key(tmp_path: Path) -> None:

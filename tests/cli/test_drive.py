@@ -6,7 +6,6 @@ where the robot ended."""
 from __future__ import annotations
 
 import contextlib
-import dataclasses
 import itertools
 import json
 import math
@@ -89,7 +88,6 @@ def arena_map(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[int,
     run = folder / "map-run.mcap"
     record_to_file(RecordRequest("aibo-arena", stops=MAP_STOPS, seed=0, route=route), run)
     p = Params()
-    p = dataclasses.replace(p, graph=dataclasses.replace(p.graph, station_marker_id=p.home.station_marker_id))
     graph, _ = build_graph([run], BuildOptions(params=p))
     assert station_nodes(graph)
     path = save_map(graph, folder / "map.h5", index=train_index(graph, p.localise))

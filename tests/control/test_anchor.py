@@ -8,9 +8,9 @@ import pytest
 from synthetic import box_world
 
 from imgnav.control.anchor import AnchoredRobot, moved
-from imgnav.control.robot import SimRobot
 from imgnav.control.servo_geometry import compose
 from imgnav.session import Pose2D
+from imgnav.sim.sim_robot import SimRobot
 
 
 def _close(a: Pose2D, b: Pose2D, tol: float = 1e-9) -> bool:

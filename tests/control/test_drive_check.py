@@ -13,10 +13,10 @@ from imgnav.control.drive_check import CheckResult, check_drive, check_drive_bef
 from imgnav.control.explore import ExplorePolicy, explore
 from imgnav.control.explore_route import follow_route
 from imgnav.control.explore_run import ExploreRun
-from imgnav.control.robot import SimRobot
 from imgnav.params import Params
 from imgnav.perception.floor import FloorModel, segment_floor
 from imgnav.session import Pose2D
+from imgnav.sim.sim_robot import SimRobot
 
 TILT = math.radians(30.0)
 
@@ -57,7 +57,7 @@ def test_the_check_stops_a_drive_short_of_an_obstacle_the_colours_miss(tiles: Fl
                                                                        yaw: float) -> None:  # fmt: skip
     params = Params()
     robot = SimRobot(load_world("lab"), start=Pose2D(x, y, math.radians(yaw)), seed=0)
-    result = check_drive(robot, tiles, params, robot.camera_height_m, 0.5, 0.1)
+    result = check_drive(robot, tiles, params, robot.model, 0.5, 0.1)
     assert not result.bumped and len(result.views) == 4  # the floor tilt's pair and the steep pair
     gap = _true_gap_m(robot)  # from where the creep ended
     assert gap < 0.4  # the premise: the rest of a 0.5 m drive would bump
@@ -70,11 +70,11 @@ def test_the_crept_views_colours_stop_a_drive_the_parallax_misses(tiles: FloorMo
     start = Pose2D(7.91, 3.73, math.radians(-150.0))
     params = Params()
     robot = SimRobot(load_world("lab"), start=start, seed=0)
-    missed = check_drive(robot, tiles, params, robot.camera_height_m, 0.5, 0.1)
+    missed = check_drive(robot, tiles, params, robot.model, 0.5, 0.1)
     gap = _true_gap_m(robot)
     assert missed.free_m > gap  # the premise: parallax alone lets the drive bump
     robot = SimRobot(load_world("lab"), start=start, seed=0)
-    result = check_drive(robot, tiles, params, robot.camera_height_m, 0.5, 0.1, unknown=True)
+    result = check_drive(robot, tiles, params, robot.model, 0.5, 0.1, unknown=True)
     assert not result.bumped and result.free_m <= gap
 
 
@@ -85,11 +85,11 @@ def test_the_steep_pair_stops_a_drive_at_a_corner_too_near_for_the_floor_views(t
     params = Params()
     level = dataclasses.replace(params, explore=dataclasses.replace(params.explore, check_near_tilt_rad=0.0))
     robot = SimRobot(load_world("lab"), start=start, seed=0)
-    missed = check_drive(robot, tiles, level, robot.camera_height_m, 0.5, 0.1, unknown=True)
+    missed = check_drive(robot, tiles, level, robot.model, 0.5, 0.1, unknown=True)
     gap = _true_gap_m(robot)
     assert not missed.bumped and missed.free_m > gap  # the premise: the floor views alone let it bump
     robot = SimRobot(load_world("lab"), start=start, seed=0)
-    result = check_drive(robot, tiles, params, robot.camera_height_m, 0.5, 0.1, unknown=True)
+    result = check_drive(robot, tiles, params, robot.model, 0.5, 0.1, unknown=True)
     assert not result.bumped and result.free_m <= gap and len(result.views) == 4
 
 
@@ -99,11 +99,11 @@ def test_a_route_leg_s_check_takes_the_steep_pair_too(tiles: FloorModel) -> None
     params = Params()
     off = dataclasses.replace(params, explore=dataclasses.replace(params.explore, check_near_on_routes=False))
     robot = SimRobot(load_world("lab"), start=start, seed=0)
-    missed = check_drive(robot, tiles, off, robot.camera_height_m, 0.5, 0.1)
+    missed = check_drive(robot, tiles, off, robot.model, 0.5, 0.1)
     gap = _true_gap_m(robot)
     assert not missed.bumped and missed.free_m > gap and len(missed.views) == 2  # the premise: level views only
     robot = SimRobot(load_world("lab"), start=start, seed=0)
-    result = check_drive(robot, tiles, params, robot.camera_height_m, 0.5, 0.1)
+    result = check_drive(robot, tiles, params, robot.model, 0.5, 0.1)
     assert not result.bumped and result.free_m <= gap and len(result.views) == 4
 
 
@@ -118,11 +118,11 @@ def test_a_step_whose_floor_colours_end_inside_the_creep_does_not_creep(oak: Flo
     start = Pose2D(3.45, 11.01, math.radians(167.0))
     robot = SimRobot(load_world("corridor-t"), start=start, seed=0)
     assert _true_gap_m(robot) < 0.1  # the premise: the creep would touch it
-    result = check_drive(robot, oak, Params(), robot.camera_height_m, 0.5, 0.1, unknown=True)
+    result = check_drive(robot, oak, Params(), robot.model, 0.5, 0.1, unknown=True)
     assert result.crept_m == 0.0 and result.free_m == 0.0 and not result.bumped
     assert robot.true_pose == start and robot.collisions == 0
     open_floor = SimRobot(load_world("corridor-t"), start=Pose2D(5.0, 10.5, math.pi), seed=0)
-    clear = check_drive(open_floor, oak, Params(), open_floor.camera_height_m, 0.5, 0.1, unknown=True)
+    clear = check_drive(open_floor, oak, Params(), open_floor.model, 0.5, 0.1, unknown=True)
     assert clear.crept_m == 0.1 and clear.free_m > 0.35  # open floor: it creeps and looks as before
 
 
@@ -148,10 +148,10 @@ def test_a_check_turned_towards_a_wall_beside_the_stop_creeps_back_the_way_it_ca
     sim, robot = _arrived("lab", Pose2D(1.04, 0.40, math.radians(-162.0)), 0.5, 36.0)
     stood = sim.true_pose
     assert _true_gap_m(sim) < 0.1  # the premise: a creep forwards touches it
-    forwards = check_drive(SimRobot(load_world("lab"), start=stood, seed=0), tiles, Params(), sim.camera_height_m,
+    forwards = check_drive(SimRobot(load_world("lab"), start=stood, seed=0), tiles, Params(), sim.model,
                            0.5, 0.1, unknown=True)  # fmt: skip
     assert forwards.bumped
-    run = ExploreRun(robot, _backing(), sim.camera_height_m)
+    run = ExploreRun(robot, _backing(), sim.model)
     run.model = tiles
     result = run.check(0.5, 0.1)  # the robot came straight here and turned 15-60 deg off its line since: it backs
     assert result.backed_m == 0.1 and not result.bumped and sim.collisions == 0
@@ -166,8 +166,8 @@ def test_a_check_that_backs_the_way_it_came_finds_open_floor_as_one_that_creeps_
     params = Params()
     sim, robot = _arrived("lab", Pose2D(5.0, 2.0, 0.0), 0.5, 0.0)
     forwards = check_drive(SimRobot(load_world("lab"), start=sim.true_pose, seed=0), tiles, params,
-                           sim.camera_height_m, 0.5, 0.1)  # fmt: skip
-    back = check_drive(robot, tiles, params, sim.camera_height_m, 0.5, 0.1, back_turn_rad=0.0)
+                           sim.model, 0.5, 0.1)  # fmt: skip
+    back = check_drive(robot, tiles, params, sim.model, 0.5, 0.1, back_turn_rad=0.0)
     assert forwards.crept_m == pytest.approx(0.1, abs=0.01) and forwards.free_m == pytest.approx(0.4, abs=0.02)
     assert back.crept_m == pytest.approx(0.0, abs=0.01) and back.free_m == pytest.approx(0.5, abs=0.02)  # one end
 
@@ -176,7 +176,7 @@ def test_straight_on_the_run_s_check_creeps_forwards_and_turned_off_it_backs() -
     for params, turn_deg, backed in ((_backing(), 10.0, 0.0), (_backing(), 40.0, 0.1), (_backing(), 70.0, 0.0),
                                      (Params(), 40.0, 0.1), (_backing(-1.0), 40.0, 0.0)):  # fmt: skip
         sim, robot = _arrived("lab", Pose2D(5.0, 2.0, 0.0), 0.5, turn_deg)
-        assert ExploreRun(robot, params, sim.camera_height_m).check(0.4, 0.1).backed_m == backed
+        assert ExploreRun(robot, params, sim.model).check(0.4, 0.1).backed_m == backed
 
 
 def test_a_check_before_the_turn_towards_a_wall_backs_with_the_camera_panned_and_never_turns(tiles: FloorModel
@@ -184,7 +184,7 @@ def test_a_check_before_the_turn_towards_a_wall_backs_with_the_camera_panned_and
     # lab seed 3's stop, 0.04 m from the south wall; the next step turns 36 deg towards it
     sim, robot = _arrived("lab", Pose2D(1.04, 0.40, math.radians(-162.0)), 0.5, 0.0)
     stood = sim.true_pose
-    run = ExploreRun(robot, _backing(), sim.camera_height_m)
+    run = ExploreRun(robot, _backing(), sim.model)
     run.model = tiles
     result = run.check_before_turn(0.5, 0.1, math.radians(36.0))
     assert result is not None and result.backed_m == 0.1 and not result.bumped and sim.collisions == 0
@@ -199,10 +199,10 @@ def test_a_check_before_the_turn_towards_a_wall_backs_with_the_camera_panned_and
 def test_a_check_before_the_turn_finds_open_floor_as_the_check_after_it(tiles: FloorModel) -> None:
     params = Params()  # a turn to the right, to open floor
     sim, robot = _arrived("lab", Pose2D(5.0, 2.0, 0.0), 0.5, 0.0)
-    before = check_drive_before_turn(robot, tiles, params, sim.camera_height_m, 0.5, 0.1, math.radians(-30.0),
+    before = check_drive_before_turn(robot, tiles, params, sim.model, 0.5, 0.1, math.radians(-30.0),
                                      unknown=True)  # fmt: skip
     sim, robot = _arrived("lab", Pose2D(5.0, 2.0, 0.0), 0.5, -30.0)
-    after = check_drive(robot, tiles, params, sim.camera_height_m, 0.5, 0.1, unknown=True,
+    after = check_drive(robot, tiles, params, sim.model, 0.5, 0.1, unknown=True,
                         back_turn_rad=math.radians(-30.0))  # fmt: skip
     assert before.crept_m == pytest.approx(0.0, abs=0.01) and before.free_m == pytest.approx(0.5, abs=0.02)
     assert after.free_m == pytest.approx(before.free_m, abs=0.02) and not before.obstacles
@@ -218,14 +218,14 @@ def test_the_check_backs_before_the_turn_only_straight_from_a_drive_and_turning_
                                                 (_backing(-1.0), 0.0, 40.0, False),
                                                 (Params(), 0.0, 40.0, True)):  # (the default)  # fmt: skip
         sim, robot = _arrived("lab", Pose2D(5.0, 2.0, 0.0), 0.5, turned_deg)
-        result = ExploreRun(robot, params, sim.camera_height_m).check_before_turn(0.4, 0.1, math.radians(turn_deg))
+        result = ExploreRun(robot, params, sim.model).check_before_turn(0.4, 0.1, math.radians(turn_deg))
         assert (result is not None) == backs
 
 
 def test_open_floor_leaves_the_drive_as_it_was(tiles: FloorModel) -> None:
     params = Params()
     robot = SimRobot(load_world("lab"), start=Pose2D(5.5, 2.0, 0.0), seed=0)
-    result = check_drive(robot, tiles, params, robot.camera_height_m, 0.5, 0.1)
+    result = check_drive(robot, tiles, params, robot.model, 0.5, 0.1)
     assert result.free_m == pytest.approx(0.4, abs=0.02)
     assert result.crept_m == 0.1 and not result.bumped
 
@@ -233,14 +233,14 @@ def test_open_floor_leaves_the_drive_as_it_was(tiles: FloorModel) -> None:
 def test_a_bump_while_creeping_is_reported() -> None:
     params = Params()
     robot = SimRobot(load_world("lab"), start=Pose2D(3.575, 2.4, 0.0), seed=0)  # 0.05 m from the pillar's face
-    result = check_drive(robot, None, params, robot.camera_height_m, 0.5, 0.1)
+    result = check_drive(robot, None, params, robot.model, 0.5, 0.1)
     assert result.bumped and result.free_m == 0.0 and len(result.views) == 2  # the two views before the creep
 
 
 def _mapped(stops: int = 3):
     params = dataclasses.replace(Params(), explore=dataclasses.replace(Params().explore, max_stops=stops))
     robot = SimRobot(load_world("lab"), seed=0)
-    result = explore(robot, params, ExplorePolicy.FRONTIER, camera_height_m=robot.camera_height_m)
+    result = explore(robot, params, ExplorePolicy.FRONTIER, body=robot.model)
     return robot, params, result
 
 
@@ -281,7 +281,7 @@ def test_a_blocked_leg_is_side_stepped_and_the_route_goes_on() -> None:
 
 def test_a_route_move_towards_a_bump_felt_before_stops_short_without_creeping() -> None:
     sim = SimRobot(load_world("lab"), start=Pose2D(1.5, 1.5, 0.0), seed=0)
-    run = ExploreRun(AnchoredRobot(sim), Params(), sim.camera_height_m)
+    run = ExploreRun(AnchoredRobot(sim), Params(), sim.model)
     clear = run.route_check(0.5, 0.1)  # open floor ahead: the ordinary check creeps and looks
     assert clear.crept_m == pytest.approx(0.1) and clear.free_m > 0.3
     here = run.robot.odometry()
@@ -289,7 +289,7 @@ def test_a_route_move_towards_a_bump_felt_before_stops_short_without_creeping() 
     before = sim.true_pose
     blocked = run.route_check(0.5, 0.1)
     assert blocked.crept_m == 0.0 and not blocked.bumped and sim.true_pose == before  # not a millimetre nearer
-    half = run.params.explore.robot_radius_m + run.params.explore.clearance_m
+    half = run.body.radius_m + run.params.explore.clearance_m
     assert blocked.free_m == pytest.approx(0.5 - half, abs=0.01)
 
 
@@ -299,7 +299,7 @@ def _corridor_t_at_the_cross_corridors_wall(seen_obstacle_stops: int) -> tuple[S
     explore_params = dataclasses.replace(Params().explore, seen_obstacle_stops=seen_obstacle_stops)
     params = dataclasses.replace(Params(), explore=explore_params)
     sim = SimRobot(load_world("corridor-t"), start=Pose2D(3.04, 10.81, math.radians(118.0)), seed=0)
-    run = ExploreRun(AnchoredRobot(sim), params, sim.camera_height_m)
+    run = ExploreRun(AnchoredRobot(sim), params, sim.model)
     seen = run.check(0.5, 0.1)
     assert not seen.bumped and seen.free_m < 0.0 and seen.obstacles  # the wall, seen after the creep
     sim.turn(math.radians(7.0))
@@ -323,7 +323,7 @@ def test_without_the_seen_points_the_next_checks_creep_bumps() -> None:
 
 def test_seen_points_bound_the_drives_of_two_stops_then_are_forgotten() -> None:
     sim = SimRobot(load_world("lab"), start=Pose2D(1.5, 1.5, 0.0), seed=0)
-    run = ExploreRun(AnchoredRobot(sim), Params(), sim.camera_height_m)
+    run = ExploreRun(AnchoredRobot(sim), Params(), sim.model)
     run.seen.append((0, (2.0, 1.5)))  # seen before the first stop (made on the way to it)
     assert (2.0, 1.5) in run.obstacles()
     run.places += 1  # (the count of stops at new places is all obstacles() reads)
@@ -335,7 +335,7 @@ def test_seen_points_bound_the_drives_of_two_stops_then_are_forgotten() -> None:
 def test_a_stop_made_where_the_last_one_was_does_not_age_the_seen_points() -> None:
     # lab seed 3 stood in a pocket for three revisits, forgot the cabinet its check had seen, and crept into it
     sim = SimRobot(load_world("lab"), start=Pose2D(5.0, 2.0, 0.0), seed=0)
-    run = ExploreRun(AnchoredRobot(sim), Params(), sim.camera_height_m)
+    run = ExploreRun(AnchoredRobot(sim), Params(), sim.model)
     run.stop(None)
     run.seen.append((run.places, (5.6, 2.0)))
     for _ in range(3):

@@ -21,12 +21,12 @@ from imgnav.control.explore_frontier import (
     seen_range_m,
 )
 from imgnav.control.explore_run import ExploreRun
-from imgnav.control.robot import SimRobot
 from imgnav.errors import ConfigError, InputError
 from imgnav.evaluation.explore import FloorGrid, free_floor_grid, score_exploration, seen_cells
 from imgnav.params import Params
 from imgnav.session import CameraCalibration, Frame, GroundTruth, HeadAngles, Pose2D
 from imgnav.session.polar import PolarRange
+from imgnav.sim.sim_robot import SimRobot
 from imgnav.sim.world import Material, MaterialKind, Obstacle
 
 
@@ -38,11 +38,11 @@ def _params(max_stops: int) -> Params:
 def test_frontier_explores_a_box_fully_without_collision() -> None:
     world = box_world(size_m=3.0)
     robot = SimRobot(world, start=Pose2D(0.8, 1.5, 0.0), seed=0)
-    result = explore(robot, _params(60), ExplorePolicy.FRONTIER, camera_height_m=robot.camera_height_m)
+    result = explore(robot, _params(60), ExplorePolicy.FRONTIER, body=robot.model)
     assert result.reason is ExploreEnd.EXPLORED
     assert result.collisions == 0 and robot.collisions == 0
     assert len(result.graph.nodes) == len(result.stops) >= 2
-    score = score_exploration(result, world, robot.camera_height_m)
+    score = score_exploration(result, world, robot.model.camera_height_m)
     assert score.coverage >= 0.9
 
 
@@ -138,7 +138,7 @@ def test_a_blocked_bin_beside_the_drive_stops_it_at_the_views_near_edge() -> Non
 
 def test_servo_route_returns_to_the_first_node_by_look_and_move() -> None:
     robot = SimRobot(load_world("lab"), seed=0)  # textured: the plain box world gives P3P too few points
-    result = explore(robot, _params(3), ExplorePolicy.FRONTIER, camera_height_m=robot.camera_height_m)
+    result = explore(robot, _params(3), ExplorePolicy.FRONTIER, body=robot.model)
     assert len(result.graph.nodes) == 3
     first = result.stops[0].observation.panorama[0].truth
     assert first is not None and first.pose is not None
@@ -152,7 +152,7 @@ def _heading_error_deg(params: Params) -> float:
     """corridor-t seed 1 (a robot whose wheels turn it right as it drives): 12 stops 0.5 m apart straight up
     the stem, made as exploration makes them; the last stop's map heading error, degrees."""
     robot = SimRobot(load_world("corridor-t"), seed=1)
-    run = ExploreRun(AnchoredRobot(robot), params, robot.camera_height_m)
+    run = ExploreRun(AnchoredRobot(robot), params, robot.model)
     here = run.stop(None)
     for _ in range(12):
         run.move(0.5)
@@ -176,14 +176,14 @@ def test_a_run_whose_open_frontiers_no_route_reaches_ends_no_route(monkeypatch: 
     monkeypatch.setattr("imgnav.control.explore._plan", lambda run, node, targets: None)  # no leg leads anywhere
     monkeypatch.setattr("imgnav.control.explore._straight_at_nearest", lambda run, here: None)  # nor a straight step
     robot = SimRobot(box_world(size_m=2.0), start=Pose2D(0.6, 1.0, 0.0), seed=0)
-    result = explore(robot, _params(60), ExplorePolicy.FRONTIER, camera_height_m=robot.camera_height_m)
+    result = explore(robot, _params(60), ExplorePolicy.FRONTIER, body=robot.model)
     assert result.reason is ExploreEnd.NO_ROUTE  # frontiers were open elsewhere: given up, not explored
     assert len(result.stops) < 60
 
 
 def test_a_route_broken_off_halfway_links_its_stop_by_a_driven_leg_not_a_revisit() -> None:
     sim = SimRobot(load_world("lab"), start=Pose2D(5.0, 2.0, 0.0), seed=0)
-    run = ExploreRun(AnchoredRobot(sim), _params(10), sim.camera_height_m)
+    run = ExploreRun(AnchoredRobot(sim), _params(10), sim.model)
     run.stop(None)  # node 0
     run.move(0.5)
     run.stop(0)  # node 1, 0.5 m on
@@ -203,9 +203,9 @@ def test_with_no_route_to_an_open_frontier_the_robot_steps_straight_at_the_neare
 
     def run() -> tuple[int, float]:
         robot = SimRobot(world, start=Pose2D(1.0, 1.0, 0.0), seed=0)
-        result = explore(robot, _params(60), ExplorePolicy.FRONTIER, camera_height_m=robot.camera_height_m)
+        result = explore(robot, _params(60), ExplorePolicy.FRONTIER, body=robot.model)
         assert result.collisions == 0
-        return len(result.stops), score_exploration(result, world, robot.camera_height_m).coverage
+        return len(result.stops), score_exploration(result, world, robot.model.camera_height_m).coverage
 
     stepped = run()
     monkeypatch.setattr("imgnav.control.explore._straight_at_nearest", lambda run, here: None)

@@ -12,12 +12,13 @@ from imgnav.control.explore import ExplorePolicy, explore
 from imgnav.control.explore_frontier import FrontierBook
 from imgnav.control.explore_route import follow_route
 from imgnav.control.heading import heading_drift_rad
-from imgnav.control.robot import Motion, SimRobot
 from imgnav.graph.features import SiftExtractor
 from imgnav.params import ExploreParams, Params
 from imgnav.perception.frontier import Frontier
+from imgnav.robot import Motion, RobotModel
 from imgnav.session import CameraCalibration, Frame, Pose2D
 from imgnav.session.polar import PolarRange
+from imgnav.sim.sim_robot import SimRobot
 
 
 class DriftingOdometry:
@@ -56,7 +57,7 @@ def _short_run(stops: int) -> tuple[SimRobot, DriftingOdometry, Params, object]:
     params = dataclasses.replace(p, explore=dataclasses.replace(p.explore, max_stops=stops))
     sim = SimRobot(load_world("lab"), seed=0)
     robot = DriftingOdometry(sim)
-    result = explore(robot, params, ExplorePolicy.FRONTIER, camera_height_m=sim.camera_height_m)
+    result = explore(robot, params, ExplorePolicy.FRONTIER, body=sim.model)
     return sim, robot, params, result
 
 
@@ -129,7 +130,7 @@ def _plot(free_m: float) -> PolarRange:
 
 
 def test_a_frontier_blocked_at_its_node_stays_open_for_a_node_that_sees_the_way_free() -> None:
-    book = FrontierBook(ExploreParams(), seen_m=3.0)
+    book = FrontierBook(ExploreParams(), RobotModel().radius_m, seen_m=3.0)
     book.add_stop(Pose2D(0.0, 0.0, 0.0), _plot(0.5), [Frontier(0.0, 2.0, -0.3, 0.3, 0.6)])
     frontier = book.frontiers[0]
     frontier.blocked_at.add(0)
@@ -144,7 +145,7 @@ def test_a_frontier_blocked_at_its_node_stays_open_for_a_node_that_sees_the_way_
 
 def test_a_view_free_as_far_as_it_sees_explores_only_targets_well_inside_its_reach() -> None:
     params = ExploreParams(seen_beyond_m=0.5, seen_beyond_open_m=1.0)
-    book = FrontierBook(params, seen_m=2.0)
+    book = FrontierBook(params, RobotModel().radius_m, seen_m=2.0)
     book.add_stop(Pose2D(0.0, 0.0, 0.0), _plot(math.inf), [])  # free as far as seen, all round
     assert book.explored((0.9, 0.0), None)  # 1.0 m inside the reach: seen past
     assert not book.explored((1.3, 0.0), None)  # a corridor's mouth 1.3 m off: what lies beyond is unseen
@@ -157,7 +158,7 @@ def test_a_boundary_a_stop_measures_is_not_seen_past_by_a_view_farther_from_it()
     # corridor-t seed 1: a stop 0.5 m back in the stem saw the floor going on where the stop at the
     # mouth saw it end (the cross corridor's vinyl, not yet learnt); the farther view closed the
     # mouth's frontiers and the run ended "explored" at 52 %
-    book = FrontierBook(ExploreParams(), seen_m=2.1)
+    book = FrontierBook(ExploreParams(), RobotModel().radius_m, seen_m=2.1)
     book.add_stop(Pose2D(0.0, 0.0, 0.0), _plot(math.inf), [])  # free as far as seen, all round
     mouth = Frontier(math.radians(35.0), 1.4, 0.0, 1.2, 1.2)  # the floor ends 1.4 m off at 35 deg
     assert book.explored(book.target_from(Pose2D(0.5, 0.0, 0.0), mouth), None)  # the old rule: seen past

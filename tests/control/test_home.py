@@ -12,15 +12,17 @@ from imgnav.adapters.world_files import load_world
 from imgnav.api.home import HomeRequest, eval_home
 from imgnav.control.home import drivable, pose_in, rejoin
 from imgnav.control.home_dock import goal_from_sighting, scan_pans_rad, sighting_in_robot
-from imgnav.control.home_marker import MarkerSighting, marker_from_station, sight_marker
-from imgnav.control.robot import SimRobot
+from imgnav.control.home_marker import MarkerSighting, sight_marker
 from imgnav.control.servo import ServoResult, ServoStatus
 from imgnav.evaluation.home import front_face_centre, sample_starts, station_gap_m
 from imgnav.graph.model import Edge, EdgeKind, MapGraph, Node, PoseSource, RelativePose
 from imgnav.params import Params
+from imgnav.robot import RobotModel
 from imgnav.session import Pose2D
 from imgnav.sim.geometry import distance_to_faces
 from imgnav.sim.scene import Scene
+from imgnav.sim.sim_robot import SimRobot
+from imgnav.sim.station_marker import marker_from_station
 
 WORLD = load_world("aibo-arena")
 
@@ -71,7 +73,7 @@ def test_sighting_in_robot_hand_computed() -> None:
 
 def test_scan_pans_leave_no_gap_wider_than_half_the_field_of_view() -> None:
     calib = SimRobot(WORLD).calibration
-    pans = scan_pans_rad(calib, Params().home)
+    pans = scan_pans_rad(calib, Params().home, RobotModel())
     half_fov = math.atan(calib.width_px / 2.0 / calib.fx)
     assert len(pans) >= Params().home.search_pans
     assert max(b - a for a, b in itertools.pairwise(pans)) <= half_fov + 1e-9

@@ -9,9 +9,9 @@ from hypothesis import strategies as st
 
 from imgnav.adapters.robot_protocol import ProtocolError, encode_command, parse_command, rejected_from_error
 from imgnav.adapters.world_files import load_world
-from imgnav.control.robot import SimRobot
 from imgnav.control.robot_messages import ErrorCode, ErrorReply, MoveBy, PointHead, TurnBy, Velocity
 from imgnav.control.robot_server import RobotServer
+from imgnav.sim.sim_robot import SimRobot
 from imgnav.sim.world import World
 
 VALID = [

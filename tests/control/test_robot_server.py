@@ -8,7 +8,6 @@ import math
 import pytest
 
 from imgnav.adapters.world_files import load_world
-from imgnav.control.robot import SimRobot
 from imgnav.control.robot_messages import (
     Ack,
     Done,
@@ -27,6 +26,7 @@ from imgnav.control.robot_messages import (
     Velocity,
 )
 from imgnav.control.robot_server import RobotServer, ServerParams
+from imgnav.sim.sim_robot import SimRobot
 from imgnav.sim.world import World
 
 

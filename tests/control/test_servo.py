@@ -7,15 +7,15 @@ import math
 import pytest
 
 from imgnav.adapters.world_files import load_world
-from imgnav.control.robot import Motion, SimRobot
 from imgnav.control.servo import Servo, ServoStatus, median_pose
 from imgnav.control.servo_geometry import compose, wrap
 from imgnav.graph.features import SiftExtractor
 from imgnav.graph.model import Edge, EdgeKind, MapGraph, Node, RelativePose, View
 from imgnav.graph.relpose import node_pose
 from imgnav.params import Params
+from imgnav.robot import Motion, RobotModel
 from imgnav.session import Pose2D
-from imgnav.sim.record import panorama_pans_rad
+from imgnav.sim.sim_robot import SimRobot
 
 PARAMS = Params()
 
@@ -27,7 +27,7 @@ def _lab_graph(poses: list[Pose2D]) -> MapGraph:
     for i, pose in enumerate(poses):
         robot = SimRobot(world, start=pose, seed=i)
         views = tuple(View(f"n{i}v{k}", pan, 0, b"", extract(robot.capture(pan, 0.0).image))
-                      for k, pan in enumerate(panorama_pans_rad(8)))  # fmt: skip
+                      for k, pan in enumerate(RobotModel(panorama_pans=8).panorama_pans_rad))  # fmt: skip
         graph.add_node(Node(i, views, pose, 0))
     calib = SimRobot(world).calibration
     for i in range(len(poses) - 1):

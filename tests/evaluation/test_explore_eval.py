@@ -12,7 +12,6 @@ from synthetic import box_world
 
 from imgnav.adapters.mcap import open_session
 from imgnav.adapters.recording_robot import RecordingRobot, command_bumped, read_commands
-from imgnav.control.robot import Motion, SimRobot
 from imgnav.errors import DriverError, InputError
 from imgnav.evaluation.explore import (
     closed_outlines,
@@ -22,7 +21,9 @@ from imgnav.evaluation.explore import (
     reachable_cells,
     score_recording,
 )
+from imgnav.robot import Motion
 from imgnav.session import CameraCalibration, Frame, GroundTruth, HeadAngles, Pose2D
+from imgnav.sim.sim_robot import SimRobot
 from imgnav.sim.world import Material, MaterialKind, Obstacle, World
 
 STEEL = Material(MaterialKind.METAL, (0.5, 0.5, 0.5))
@@ -112,8 +113,8 @@ def test_score_recording_matches_coverage_of_frames_on_simulated_views() -> None
     robot = SimRobot(world, start=Pose2D(1.0, 1.5, 0.0), seed=0)
     frames = [robot.capture(math.radians(p), math.radians(30.0)) for p in (-50, 0, 50)]
     frames.append(robot.capture(0.0, 0.0))
-    scored = score_recording(frames, coverage_floor(world), robot.camera_height_m, 0)
-    expected = coverage_of_frames(frames[:3], world, robot.camera_height_m)
+    scored = score_recording(frames, coverage_floor(world), robot.model.camera_height_m, 0)
+    expected = coverage_of_frames(frames[:3], world, robot.model.camera_height_m)
     assert scored.score.coverage == pytest.approx(expected, abs=1e-12) and expected > 0.05
     assert scored.score.coverage_per_stop == (pytest.approx(expected, abs=1e-12),)
     assert 0.0 < scored.score.coverage <= scored.score.coverage_reachable <= 1.0

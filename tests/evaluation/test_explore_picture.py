@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 from synthetic import box_world
 
-from imgnav.control.robot import SimRobot
 from imgnav.evaluation.explore import ExploreScore, coverage_floor
 from imgnav.evaluation.explore_picture import draw_coverage
 from imgnav.session import Pose2D
+from imgnav.sim.sim_robot import SimRobot
 from imgnav.sim.topdown import BUMP_BGR
 
 

@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 from imgnav.adapters.world_files import load_world
-from imgnav.control.robot import SimRobot
 from imgnav.params import FloorParams, ParallaxParams
 from imgnav.perception.floor import FloorModel, segment_floor
 from imgnav.perception.floor_model import learn_floor_region
@@ -24,6 +23,7 @@ from imgnav.perception.parallax import (
 )
 from imgnav.session import CameraCalibration, DistortionModel, HeadAngles, Pose2D
 from imgnav.session.calibration import normalised_from_pixels, pixels_from_normalised
+from imgnav.sim.sim_robot import SimRobot
 
 H_M = 0.4
 TILT = math.radians(30.0)
@@ -108,8 +108,8 @@ def _pair(world_name: str, end_xy: tuple[float, float], yaw_deg: float, model: F
     motion = odom_now.relative_to(odom_before)
     motion = dataclasses.replace(motion, yaw_rad=motion.yaw_rad + math.radians(yaw_error_deg))
     p = ParallaxParams()
-    evidence = ground_evidence(now.image, before.image, robot.calibration, head, head, motion, robot.camera_height_m,
-                               mask, p)  # fmt: skip
+    height = robot.model.camera_height_m
+    evidence = ground_evidence(now.image, before.image, robot.calibration, head, head, motion, height, mask, p)
     region = new_floor_region(mask, evidence, p)
     assert now.truth is not None and now.truth.floor_mask is not None
     return now, mask, evidence, region, now.truth.floor_mask
@@ -175,7 +175,7 @@ def test_lines_along_the_motion_say_nothing(oak: FloorModel) -> None:
     assert now.truth is not None and now.truth.floor_mask is not None
     mask = segment_floor(now.image, oak).mask
     loose = ground_evidence(now.image, before.image, robot.calibration, head, head, odom_now.relative_to(odom_before),
-                            robot.camera_height_m, mask, p)  # fmt: skip
+                            robot.model.camera_height_m, mask, p)  # fmt: skip
     assert (loose.on & ~now.truth.floor_mask).sum() > 3 * max(int((evidence.on & ~truth).sum()), 1)
 
 
@@ -189,8 +189,8 @@ def _creep(model: FloorModel, world_name: str, x: float, y: float, yaw_deg: floa
     mask = segment_floor(now.image, model).mask
     p = ParallaxParams()
     evidence = ground_evidence(now.image, before.image, robot.calibration, head, head,
-                               odom_now.relative_to(odom_before), robot.camera_height_m, mask, p)  # fmt: skip
-    point = obstacle_point(evidence, robot.calibration, head, robot.camera_height_m, 0.0, 0.3, 0.8, p)
+                               odom_now.relative_to(odom_before), robot.model.camera_height_m, mask, p)  # fmt: skip
+    point = obstacle_point(evidence, robot.calibration, head, robot.model.camera_height_m, 0.0, 0.3, 0.8, p)
     assert now.truth is not None and now.truth.floor_mask is not None and now.truth.ranges is not None
     return mask, point, now.truth
 

@@ -8,14 +8,15 @@ from pathlib import Path
 import pytest
 
 from imgnav.api.sim import RecordRequest, record_to_file
-from imgnav.params import CaptureParams
+from imgnav.robot import RobotModel
 from imgnav.sim.record import RecordParams
+from imgnav.sim.robot import RobotParams
 
 SAMPLE_RUNS = Path(__file__).resolve().parents[2] / "sample_runs"
 
 
 def test_same_seed_same_bytes(tmp_path: Path) -> None:
-    params = RecordParams(capture=CaptureParams(panorama_pans=4))
+    params = RecordParams(robot=RobotParams(body=RobotModel(panorama_pans=4)))
     request = RecordRequest("aibo-arena", stops=3, seed=11, params=params)
     a = record_to_file(request, tmp_path / "a.mcap").output.read_bytes()
     b = record_to_file(request, tmp_path / "b.mcap").output.read_bytes()

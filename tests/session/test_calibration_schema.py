@@ -11,14 +11,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from imgnav.errors import CalibrationError
-from imgnav.session.calibration import CameraCalibration, DistortionModel, RobotProfile
+from imgnav.session.calibration import CameraCalibration, DistortionModel
 from imgnav.session.calibration_schema import (
     calibration_from_opencv,
     calibration_from_opencv_dict,
     calibration_from_ros_dict,
     ros_dict_from_calibration,
 )
-from imgnav.session.robot_schema import robot_profile_from_dict
 
 K_LIST = [430.2, 0.0, 306.7, 0.0, 430.5, 227.2, 0.0, 0.0, 1.0]
 D_LIST = [-0.3376, 0.1116, -0.0002, -0.0005, 0.0]
@@ -286,57 +285,3 @@ def test_opencv_dict_aliases_and_extras() -> None:
 def test_opencv_dict_bad_input(nodes: dict[str, object], pattern: str) -> None:
     with pytest.raises(CalibrationError, match=r"^cv\.yaml: " + pattern):
         calibration_from_opencv_dict(nodes, "cv.yaml")
-
-
-# --- robot profile -----------------------------------------------------------------------------
-
-
-def test_empty_profile_takes_the_defaults() -> None:
-    assert robot_profile_from_dict({}, "robot.toml") == RobotProfile()
-
-
-def test_profile_degrees_become_radians() -> None:
-    data = {
-        "name": "pioneer",
-        "camera_height_m": 0.55,
-        "floor_tilt_deg": 45,
-        "pan_angles_deg": [-60, 0, 60.0],
-        "robot_width_m": 0.5,
-        "wheel_base_m": 0.4,
-    }
-    profile = robot_profile_from_dict(data, "robot.toml")
-    assert profile.camera_height_m == 0.55
-    assert profile.floor_tilt_rad == pytest.approx(math.pi / 4)
-    assert profile.pan_angles_rad == pytest.approx((-math.pi / 3, 0.0, math.pi / 3))
-    assert (profile.robot_width_m, profile.wheel_base_m) == (0.5, 0.4)
-
-
-def test_partial_profile_keeps_other_defaults() -> None:
-    profile = robot_profile_from_dict({"floor_tilt_deg": 20.0}, "robot.toml")
-    assert profile.floor_tilt_rad == pytest.approx(math.radians(20.0))
-    assert profile.pan_angles_rad == RobotProfile().pan_angles_rad
-    assert profile.camera_height_m == RobotProfile().camera_height_m
-
-
-@pytest.mark.parametrize(
-    ("data", "pattern"),
-    [
-        (
-            {"camera_hieght_m": 0.4},
-            r"unknown key 'camera_hieght_m'; expected one of .*did you mean 'camera_height_m'",
-        ),
-        ({"floor_tilt_rad": 0.5}, r"unknown key 'floor_tilt_rad'"),
-        ({"camera_height_m": "0.4"}, r"'camera_height_m' must be a number, got str '0.4'"),
-        ({"wheel_base_m": True}, r"'wheel_base_m' must be a number, got bool"),
-        ({"pan_angles_deg": 30}, r"'pan_angles_deg' must be a list of numbers, got int"),
-        ({"pan_angles_deg": [0, "45"]}, r"'pan_angles_deg\[1\]' must be a number"),
-        ({"pan_angles_deg": []}, r"pan_angles_deg must list at least one angle"),
-        ({"floor_tilt_deg": math.nan}, r"'floor_tilt_deg' must be finite"),
-        ({"floor_tilt_deg": 95}, r"floor tilt must lie within \(-90, 90\) degrees, got 95\.0"),
-        ({"camera_height_m": -0.1}, r"camera_height_m must be a positive number of metres"),
-        ({"name": 3}, r"'name' must be a string, got int"),
-    ],
-)
-def test_bad_profiles_are_rejected(data: dict[str, object], pattern: str) -> None:
-    with pytest.raises(CalibrationError, match=r"^robot\.toml: .*" + pattern):
-        robot_profile_from_dict(data, "robot.toml")

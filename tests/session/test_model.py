@@ -10,7 +10,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from imgnav.errors import CalibrationError, ShapeError
-from imgnav.session import CameraCalibration, DamageReport, DistortionModel, Frame, Pose2D, RobotProfile
+from imgnav.session import CameraCalibration, DamageReport, DistortionModel, Frame, Pose2D
 
 # --- Pose2D -----------------------------------------------------------------------------------
 
@@ -130,33 +130,6 @@ def test_calibration_same_as() -> None:
     assert a.same_as(CameraCalibration(640, 480, _camera_matrix(), np.zeros(5)))
     assert not a.same_as(CameraCalibration(640, 480, _camera_matrix(501.0), np.zeros(5)))
     assert not a.same_as(CameraCalibration(640, 480, _camera_matrix(), np.zeros(5), frame_id="other"))
-
-
-# --- RobotProfile -----------------------------------------------------------------------------
-
-
-def test_robot_profile_defaults_are_valid() -> None:
-    profile = RobotProfile()
-    assert profile.floor_tilt_rad == pytest.approx(math.radians(30.0))
-    assert len(profile.pan_angles_rad) == 5
-
-
-@pytest.mark.parametrize(
-    ("kwargs", "match"),
-    [
-        ({"camera_height_m": 0.0}, "camera_height_m must be a positive number of metres, got 0.0"),
-        ({"camera_height_m": -0.4}, "camera_height_m"),
-        ({"robot_width_m": math.nan}, "robot_width_m must be a positive"),
-        ({"wheel_base_m": math.inf}, "wheel_base_m must be a positive"),
-        ({"floor_tilt_rad": math.pi / 2}, r"within \(-90, 90\) degrees, got 90.0"),
-        ({"floor_tilt_rad": -2.0}, "got -114.6"),
-        ({"pan_angles_rad": ()}, "at least one angle"),
-    ],
-    ids=["zero-height", "negative-height", "nan-width", "inf-base", "tilt-90", "tilt-neg", "no-pans"],
-)
-def test_robot_profile_validation(kwargs: dict[str, object], match: str) -> None:
-    with pytest.raises(CalibrationError, match=match):
-        RobotProfile(**kwargs)  # type: ignore[arg-type]
 
 
 # --- DamageReport -----------------------------------------------------------------------------

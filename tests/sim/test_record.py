@@ -16,6 +16,7 @@ from imgnav.adapters.world_files import load_world
 from imgnav.api.sim import RecordRequest, record_to_file
 from imgnav.errors import InputError
 from imgnav.params import CaptureParams
+from imgnav.robot import RobotModel
 from imgnav.session import Frame
 from imgnav.sim.camera import Camera
 from imgnav.sim.record import RecordParams, record
@@ -24,8 +25,8 @@ from imgnav.sim.scene import Scene
 from imgnav.sim.world import Material, MaterialKind, Obstacle, Wall, World
 
 _PAINT = Material(MaterialKind.PAINT, (0.8, 0.8, 0.8))
-_FLOOR_VIEWS = len(CaptureParams().floor_pans_rad)
-_PANORAMA = CaptureParams().panorama_pans
+_FLOOR_VIEWS = len(RobotModel().floor_pans_rad)
+_PANORAMA = RobotModel().panorama_pans
 _PER_STOP = _FLOOR_VIEWS + _PANORAMA
 
 

@@ -10,7 +10,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 from synthetic import PAINT, box_world
 
-from imgnav.errors import ConfigError, InputError
+from imgnav.errors import CalibrationError, ConfigError, InputError
+from imgnav.robot import RobotModel
 from imgnav.session.model import Pose2D
 from imgnav.sim.geometry import Faces, distance_to_faces, faces_from_world
 from imgnav.sim.robot import (
@@ -109,8 +110,8 @@ def test_bad_input_raises() -> None:
         move(state, math.nan, BOX, _QUIET, rng)
     with pytest.raises(InputError, match="finite"):
         turn(state, math.inf, BOX, _QUIET, rng)
-    with pytest.raises(ConfigError, match="radius_m"):
-        RobotParams(radius_m=0.0)
+    with pytest.raises(CalibrationError, match="robot_width_m"):
+        RobotParams(body=RobotModel(robot_width_m=0.0))
     with pytest.raises(ConfigError, match="wheel_noise_std_per_sqrt_m"):
         RobotParams(wheel_noise_std_per_sqrt_m=-1.0)
 

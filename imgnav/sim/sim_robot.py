@@ -1,57 +1,19 @@
-"""The robot interface every control loop talks to, and the in-process simulated robot.
-
-Two implementations share :class:`Robot`: :class:`SimRobot` (the simulator, in process, for
-speed) and the serial driver plus a camera source (``imgnav.adapters.serial_robot``), which talks
-to real hardware or to ``imgnav sim serve``. A loop never knows which one it has.
-"""
+"""The simulated robot in process: the simulator's motion, encoders and renderer behind :class:`imgnav.robot.Robot`."""
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Protocol
+from dataclasses import replace
 
 import numpy as np
 
+from imgnav.robot import Motion, RobotModel
 from imgnav.session import CameraCalibration, Frame, GroundTruth, HeadAngles, Pose2D
 from imgnav.sim.camera import Camera
 from imgnav.sim.render import SensorEffects, render_view, true_ranges
 from imgnav.sim.robot import RobotParams, RobotState, move, point_head, spawn, turn
 from imgnav.sim.scene import Scene
 from imgnav.sim.world import World
-
-
-@dataclass(frozen=True, slots=True)
-class Motion:
-    """What a motion command did, as the robot reports it."""
-
-    odom: Pose2D  # odometry after the motion
-    bumped: bool  # the bump sensor fired (the motion stopped early)
-
-
-class Robot(Protocol):
-    """A mobile robot with a pan-tilt camera, wheel odometry and a bump sensor."""
-
-    @property
-    def calibration(self) -> CameraCalibration: ...
-
-    def capture(self, pan_rad: float, tilt_rad: float) -> Frame:
-        """Point the head and take one image (with the odometry at that moment)."""
-        ...
-
-    def move(self, distance_m: float) -> Motion:
-        """Drive straight (negative: backwards); stops early on a bump."""
-        ...
-
-    def turn(self, angle_rad: float) -> Motion:
-        """Turn in place, left positive."""
-        ...
-
-    def odometry(self) -> Pose2D: ...
-
-    def stop(self) -> None:
-        """Stop the motors now (always safe to call)."""
-        ...
 
 
 class SimRobot:
@@ -62,15 +24,16 @@ class SimRobot:
     """
 
     def __init__(self, world: World, start: Pose2D | None = None, seed: int = 0, camera: Camera | None = None,
-                 params: RobotParams | None = None, effects: SensorEffects | None = None,
-                 camera_height_m: float = 0.40, speed_mps: float = 0.3, turn_rps: float = math.radians(60.0)
+                 model: RobotModel | None = None, params: RobotParams | None = None,
+                 effects: SensorEffects | None = None, speed_mps: float = 0.3, turn_rps: float = math.radians(60.0)
                  ) -> None:  # fmt: skip
         self.world = world
         self.scene = Scene.from_world(world)
         self.camera = camera or Camera.default()
         self.params = params or RobotParams()
+        if model is not None:
+            self.params = replace(self.params, body=model)
         self.effects = effects or SensorEffects()
-        self.camera_height_m = camera_height_m
         self.speed_mps, self.turn_rps = speed_mps, turn_rps
         self.rng = np.random.default_rng(seed)
         pose = start if start is not None else Pose2D(world.start[0], world.start[1], world.start[2])
@@ -85,6 +48,11 @@ class SimRobot:
         return self.camera.calibration
 
     @property
+    def model(self) -> RobotModel:
+        """The robot model the simulated body is built from."""
+        return self.params.body
+
+    @property
     def travelled_m(self) -> float:
         return self.state.travelled_m
 
@@ -95,7 +63,7 @@ class SimRobot:
 
     def capture(self, pan_rad: float, tilt_rad: float) -> Frame:
         self.state = point_head(self.state, pan_rad, tilt_rad, self.params)
-        view = render_view(self.scene, self.camera, self.state.pose, self.state.head, self.camera_height_m,
+        view = render_view(self.scene, self.camera, self.state.pose, self.state.head, self.model.camera_height_m,
                            self.effects, self.rng)  # fmt: skip
         hfov = 2.0 * math.atan(self.calibration.width_px / 2.0 / self.calibration.fx)
         ranges = true_ranges(self.scene, self.state.pose, pan_rad, hfov, self.calibration.width_px)
@@ -125,4 +93,4 @@ class SimRobot:
         """The simulated robot moves only inside a command: nothing to stop between commands."""
 
 
-__all__ = ["Motion", "Robot", "SimRobot"]
+__all__ = ["SimRobot"]
