@@ -25,21 +25,23 @@ from __future__ import annotations
 import math
 from enum import StrEnum
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
-from rich.live import Live
 from rich.table import Table
 
-from imgnav.adapters.config_files import load_calibration, load_robot_profile
-from imgnav.api.drive import DEFAULT_MARKER, DriveReport, DriveRequest, DriveStatus, drive
-from imgnav.control.explore import ExplorePolicy
 from imgnav.errors import ExitCode
-from imgnav.session import RobotProfile
 
-from .options import JsonFlag, ParamsFile
+from .options import JsonFlag, ParamsFile, Policy
 from .perception import _params
 from .render import err, print_json
+
+if TYPE_CHECKING:
+    from imgnav.api.drive import DriveReport, DriveStatus
+
+# imgnav.api.drive.DEFAULT_MARKER, copied so that the option needs no import of the drive stack
+# (tests/cli/test_startup.py keeps the two equal)
+DEFAULT_MARKER = "aibo-arena"
 
 
 class Action(StrEnum):
@@ -101,19 +103,24 @@ def drive_command(
         "--map", help="explore: the map to write; goto, home: the map to drive on (home saves it back).")] = None,
     record: Annotated[Path | None, typer.Option("--record", help="Record everything to this MCAP.")] = None,
     max_stops: Annotated[int | None, typer.Option("--max-stops", min=1, help="Bound the run (explore).")] = None,
-    policy: Annotated[ExplorePolicy, typer.Option("--policy", help="frontier ([S08]) or random ([M07]).")] = (
-        ExplorePolicy.FRONTIER
-    ),
+    policy: Annotated[Policy, typer.Option("--policy", help="frontier ([S08]) or random ([M07]).")] = Policy.FRONTIER,
     marker: Annotated[str, typer.Option("--marker", help="home: the station marker, W,H,Z metres (width, height, "
                                         "centre height) or a world whose station it is.")] = DEFAULT_MARKER,
     params: ParamsFile = None,
     json: JsonFlag = False,
 ) -> None:
     """Explore, go to a node or an image's place, or home, live over the serial driver, recording to MCAP."""
+    from rich.live import Live
+
+    from imgnav.adapters.config_files import load_calibration, load_robot_profile
+    from imgnav.api.drive import DriveRequest, drive
+    from imgnav.control.explore import ExplorePolicy
+    from imgnav.robot import RobotModel
+
     _check_usage(action, target, map_file)
-    profile = load_robot_profile(robot) if robot is not None else RobotProfile()
+    profile = load_robot_profile(robot) if robot is not None else RobotModel()
     request = DriveRequest(port, camera, load_calibration(calib), profile, action.value, map_file, record, max_stops,
-                           policy, _params(params), target, marker)  # fmt: skip
+                           ExplorePolicy(policy), _params(params), target, marker)  # fmt: skip
     with Live(_panel(None), console=err, refresh_per_second=4, transient=True) as live:
         report = drive(request, on_status=lambda s: live.update(_panel(s)))
     if json:

@@ -4,39 +4,26 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.table import Table
 
-from imgnav.adapters.config_files import load_robot_profile
-from imgnav.adapters.world_files import load_params
-from imgnav.api.batch import executor_for
-from imgnav.api.evaluate import (
-    SegmentEval,
-    eval_horizons_session,
-    eval_relpose,
-    eval_segment_images,
-    eval_segment_sessions,
-)
-from imgnav.api.localise import LocaliseOptions, eval_localise
-from imgnav.api.perception import HorizonOptions, SegmentOptions
 from imgnav.errors import ConfigError, ExitCode
-from imgnav.params import Params
-from imgnav.perception.floor import FloorMethod
-from imgnav.session import RobotProfile
+from imgnav.params import FloorMethod
 
 from .batch import counts_line, finish_batch, print_batch_summary
 from .options import Jobs, JsonFlag, ParamsFile
+from .perception import _params
 from .progress import frame_counter, progress_bar
 from .render import out, print_json, print_problem
 
+if TYPE_CHECKING:
+    from imgnav.api.evaluate import SegmentEval
+    from imgnav.params import Params
+
 app = typer.Typer(help="Score segmentation and horizons against ground truth.", no_args_is_help=True)
 Method = Annotated[FloorMethod, typer.Option("--method", help="Floor segmentation: learned, classical or s08.")]
-
-
-def _params(path: Path | None) -> Params:
-    return load_params(path) if path is not None else Params()
 
 
 def _print_segment(result: SegmentEval) -> None:
@@ -71,10 +58,16 @@ def segment_command(
     json: JsonFlag = False,
 ) -> None:
     """Per-frame and mean IoU, precision and recall; per-session (or per-clip) means. One job per session."""
+    from imgnav.adapters.config_files import load_robot_profile
+    from imgnav.api.batch import executor_for
+    from imgnav.api.evaluate import eval_segment_images, eval_segment_sessions
+    from imgnav.api.perception import SegmentOptions
+    from imgnav.robot import RobotModel
+
     if adapt and method is not FloorMethod.LEARNED:
         msg = f"--adapt refines the learned floor only; drop it, or pass --method learned (got {method})"
         raise ConfigError(msg)
-    profile = load_robot_profile(robot) if robot is not None else RobotProfile()
+    profile = load_robot_profile(robot) if robot is not None else RobotModel()
     options = SegmentOptions(method, _params(params), floor_views_only=not all_views, adapt=adapt, robot=profile)
     worst_out = worst_dir if worst else None
     if sessions:
@@ -107,7 +100,12 @@ def horizons_command(
     json: JsonFlag = False,
 ) -> None:
     """Range error (median absolute, relative within 3 m) and frontier precision/recall vs the truth."""
-    profile = load_robot_profile(robot) if robot is not None else RobotProfile()
+    from imgnav.adapters.config_files import load_robot_profile
+    from imgnav.api.evaluate import eval_horizons_session
+    from imgnav.api.perception import HorizonOptions, SegmentOptions
+    from imgnav.robot import RobotModel
+
+    profile = load_robot_profile(robot) if robot is not None else RobotModel()
     options = HorizonOptions(profile, None, SegmentOptions(method, _params(params), floor_views_only=True))
     with frame_counter("eval") as tick:
         result = eval_horizons_session(session, options, near, tick)
@@ -127,6 +125,8 @@ def relpose_command(
     json: JsonFlag = False,
 ) -> None:
     """Edge relative poses against ground truth: rotation, translation direction and scale errors."""
+    from imgnav.api.evaluate import eval_relpose
+
     result = eval_relpose(map_file, truth)
     if json:
         print_json(result)
@@ -156,6 +156,8 @@ def localise_command(
     json: JsonFlag = False,
 ) -> None:
     """Recall@1 and @5, precision-recall AUC and latency of localisation against ground truth."""
+    from imgnav.api.localise import LocaliseOptions, eval_localise
+
     options = LocaliseOptions(5, sequence, causal, panorama, _params(params))
     with frame_counter("eval localise") as tick:
         result = eval_localise(map_file, queries, options, map_truth, truth, on_frame=tick)

@@ -3,21 +3,21 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from imgnav.adapters.world_files import load_params
-from imgnav.api.explore import ExploreReport, ExploreRequest, explore_sim
-from imgnav.control.explore import ExplorePolicy
 from imgnav.errors import InputError
-from imgnav.params import Params
 
-from .options import JsonFlag, ParamsFile
+from .options import JsonFlag, ParamsFile, Policy
+from .perception import _params
 from .render import print_json
 
+if TYPE_CHECKING:
+    from imgnav.api.explore import ExploreReport
+
 SimWorld = Annotated[str | None, typer.Option("--sim", help="Explore this simulated world (built-in name or TOML).")]
-Policy = Annotated[ExplorePolicy, typer.Option("--policy", help="frontier ([S08] Alg. 1) or random ([M07]).")]
+PolicyOption = Annotated[Policy, typer.Option("--policy", help="frontier ([S08] Alg. 1) or random ([M07]).")]
 Seed = Annotated[int, typer.Option("--seed", help="Random seed (sensor and encoder noise, random walk).")]
 MaxStops = Annotated[int | None, typer.Option("--max-stops", help="Stop after this many stops (nodes).")]
 
@@ -39,7 +39,7 @@ def print_explore(report: ExploreReport) -> None:
 
 def explore_command(
     sim: SimWorld = None,
-    policy: Policy = ExplorePolicy.FRONTIER,
+    policy: PolicyOption = Policy.FRONTIER,
     seed: Seed = 0,
     max_stops: MaxStops = None,
     output: Annotated[Path | None, typer.Option("-o", "--output", help="Map file to write (HDF5).")] = None,
@@ -55,11 +55,14 @@ def explore_command(
 
     With --record RUN.mcap the run can be scored again later: imgnav eval explore RUN.mcap --world WORLD.
     """
+    from imgnav.api.explore import ExploreRequest, explore_sim
+    from imgnav.control.explore import ExplorePolicy
+
     if sim is None:
         msg = "explore needs a robot: pass --sim WORLD (a built-in world or a world .toml)"
         raise InputError(msg)
-    resolved = load_params(params) if params is not None else Params()
-    report = explore_sim(ExploreRequest(sim, policy, seed, max_stops, resolved, output, record, picture))
+    request = ExploreRequest(sim, ExplorePolicy(policy), seed, max_stops, _params(params), output, record, picture)
+    report = explore_sim(request)
     if json:
         print_json(report)
     else:

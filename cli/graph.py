@@ -13,10 +13,6 @@ from typing import Annotated, Any
 import typer
 from rich.table import Table
 
-from imgnav.adapters.batch_files import expand_inputs
-from imgnav.adapters.config_files import load_calibration
-from imgnav.api.graph import BuildOptions, build_map, export_map, format_stat, inspect_map
-
 from .options import JsonFlag, ParamsFile
 from .perception import _params
 from .progress import frame_counter
@@ -49,6 +45,10 @@ def build_command(
     json: JsonFlag = False,
 ) -> None:
     """Build a map: a node per panorama, edges with five-point relative poses and odometry scale."""
+    from imgnav.adapters.batch_files import expand_inputs
+    from imgnav.adapters.config_files import load_calibration
+    from imgnav.api.graph import BuildOptions, build_map
+
     options = BuildOptions(builder.value, _params(params), load_calibration(calib) if calib is not None else None)
     with frame_counter("graph build") as tick:
         report = build_map(expand_inputs(runs), output, options, on_frame=tick)
@@ -79,6 +79,8 @@ def inspect_command(
     json: JsonFlag = False,
 ) -> None:
     """Counts, degrees, components and edge pose statistics of a map; pictures on request."""
+    from imgnav.api.graph import format_stat, inspect_map
+
     report = inspect_map(map_file, png, node, growth)
     if json:
         print_json({"path": str(report.path), **report.stats, "pictures": [str(p) for p in report.pictures]})
@@ -100,4 +102,6 @@ def export_command(
     ),
 ) -> None:
     """Export the graph for other tools: GraphML (networkx, Gephi), JSON, or MCAP for Foxglove."""
+    from imgnav.api.graph import export_map
+
     print(f"wrote {export_map(map_file, fmt.value, output)}")

@@ -8,21 +8,19 @@ from __future__ import annotations
 
 from enum import StrEnum
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.table import Table
-
-from imgnav.adapters.batch_files import expand_inputs
-from imgnav.api.batch import executor_for
-from imgnav.api.localise import LocaliseOptions, LocaliseReport, localise_inputs, plan_route
-from imgnav.api.localise_batch import localise_batch, runs_as_jobs
 
 from .batch import counts_line, finish_batch, print_batch_summary
 from .options import Jobs, JsonFlag, ParamsFile
 from .perception import _params
 from .progress import frame_counter, progress_bar
 from .render import out, print_json
+
+if TYPE_CHECKING:
+    from imgnav.api.localise import LocaliseReport
 
 MapArg = Annotated[Path, typer.Argument(help="A map from 'imgnav graph build'.", show_default=False)]
 TopK = Annotated[int, typer.Option("--top-k", min=1, help="Candidates listed per query.")]
@@ -50,6 +48,11 @@ def localise_command(
     json: JsonFlag = False,
 ) -> None:
     """The stored image (and node) with most verified SIFT matches to each query ([M07] Eq. 4, [S08] II-D)."""
+    from imgnav.adapters.batch_files import expand_inputs
+    from imgnav.api.batch import executor_for
+    from imgnav.api.localise import LocaliseOptions, localise_inputs
+    from imgnav.api.localise_batch import localise_batch, runs_as_jobs
+
     options = LocaliseOptions(top_k, sequence, causal, panorama, _params(params))
     inputs = expand_inputs(queries)
     if runs_as_jobs(inputs, options):
@@ -93,6 +96,8 @@ def plan_command(
     json: JsonFlag = False,
 ) -> None:
     """Dijkstra over the edge weights ([S08] II-D, [M07] III-C); images are localised first."""
+    from imgnav.api.localise import plan_route
+
     report = plan_route(map_file, start, goal, weights.value, _params(params), png)
     if json:
         print_json(report)

@@ -1,7 +1,14 @@
-"""The ``imgnav`` entry point: sub-command groups, --debug, and error -> exit code mapping.
+"""The ``imgnav`` entry point: sub-command groups, --debug, logging, and error -> exit code mapping.
 
 Exit codes: 0 ok; 1 bad input (one line on stderr); 2 usage; 3 partial data (the job finished
 but data was lost or damaged); 70 a bug (traceback with --debug); 130 interrupted.
+
+Start-up stays in tenths of a second: the command modules import only typer, the standard library
+and light parts of imgnav when they are loaded (every ``--help`` and ``--version`` loads them all);
+each command imports its own stack (OpenCV, numpy, networkx, h5py, mcap, ...) when it runs.
+
+Logging (:mod:`imgnav_cli.logs`): warnings by default, ``-v`` info, ``-vv`` debug, or
+``--log-level LEVEL``; on stderr, beside the progress bars.
 """
 
 from __future__ import annotations
@@ -20,6 +27,7 @@ from .evaluate import app as eval_app
 from .explore import explore_command
 from .graph import app as graph_app
 from .localise import localise_command, plan_command
+from .logs import LEVELS, LogLevelError, configure_logging, level_from_options
 from .perception import horizons_command, segment_command
 from .render import err, print_problem
 from .report import report_command
@@ -45,6 +53,17 @@ app.command("drive")(drive_command)
 app.command("explore")(explore_command)
 app.command("report")(report_command)
 
+Verbose = Annotated[
+    int,
+    typer.Option("-v", "--verbose", count=True, show_default=False,
+                 help="Log more on stderr: -v info, -vv debug (every robot line)."),
+]  # fmt: skip
+LogLevel = Annotated[
+    str | None,
+    typer.Option("--log-level", metavar="<level>", help=f"Log level by name ({', '.join(LEVELS)}; default warning); "
+                 "wins over -v."),
+]  # fmt: skip
+
 
 def _version(value: bool) -> None:
     if value:
@@ -58,8 +77,16 @@ def _root(
     version: Annotated[
         bool, typer.Option("--version", callback=_version, is_eager=True, help="Print the version and exit.")
     ] = False,
+    verbose: Verbose = 0,
+    log_level: LogLevel = None,
 ) -> None:
     """imgnav: free space, maps, localisation and homing from one pan-tilt camera and odometry."""
+    try:
+        level = level_from_options(verbose, log_level)
+    except LogLevelError as error:
+        print_problem("error", str(error))
+        raise typer.Exit(int(ExitCode.USAGE)) from None
+    configure_logging(level)
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -1,7 +1,12 @@
-"""Option types shared by several commands."""
+"""Option types shared by several commands.
+
+Only light imports here (typer, the standard library): every command module builds its options
+from these when ``imgnav --help`` starts, before any command's own stack is imported.
+"""
 
 from __future__ import annotations
 
+from enum import StrEnum
 from pathlib import Path
 from typing import Annotated
 
@@ -25,3 +30,14 @@ JpegArtefacts = Annotated[int | None, typer.Option("--jpeg", help="JPEG round tr
 RadialK1 = Annotated[float, typer.Option("--k1", help="Radial lens distortion k1 (plumb_bob; 0: none).")]
 Jobs = Annotated[int, typer.Option("--jobs", "-j", min=1, help="Inputs processed at once (worker processes).")]
 Force = Annotated[bool, typer.Option("--force", help="Redo outputs already finished from the same input and params.")]
+
+
+class Policy(StrEnum):
+    """The exploration policies, as :class:`imgnav.control.explore.ExplorePolicy` names them.
+
+    A copy of its values, so that ``--policy`` can be declared without importing the control stack
+    (tests/cli/test_startup.py keeps the two equal); commands convert with ``ExplorePolicy(policy)``.
+    """
+
+    FRONTIER = "frontier"  # [S08] Alg. 1
+    RANDOM = "random"  # [M07] III-A

@@ -10,25 +10,19 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from imgnav.adapters.config_files import load_calibration, load_robot_profile
-from imgnav.adapters.mcap import TopicSelection
-from imgnav.adapters.world_files import load_params
-from imgnav.api.batch import executor_for
-from imgnav.api.batch_runner import JobRow
-from imgnav.api.perception import HorizonOptions, SegmentOptions
-from imgnav.api.perception_batch import horizons_batch, segment_batch
-from imgnav.params import Params
-from imgnav.perception.floor import FloorMethod
-from imgnav.session import RobotProfile
+from imgnav.params import FloorMethod, Params
 
 from .batch import counts_line, finish_batch, print_batch_summary
 from .options import Force, ImageTopic, Jobs, JsonFlag, ParamsFile
 from .progress import progress_bar
 from .render import print_json
+
+if TYPE_CHECKING:
+    from imgnav.api.batch_runner import JobRow
 
 Inputs = Annotated[
     list[Path], typer.Argument(help="MCAP sessions, folders of images and image files; globs are expanded.")
@@ -47,6 +41,8 @@ ResultsMcap = Annotated[
 
 
 def _params(path: Path | None) -> Params:
+    from imgnav.adapters.world_files import load_params
+
     return load_params(path) if path is not None else Params()
 
 
@@ -69,6 +65,11 @@ def segment_command(
     json: JsonFlag = False,
 ) -> None:
     """Segment the floor ([S08] II-A): OUT/<input>/masks/FRAME.png (255 floor), OUT/<input>/overlays/FRAME.jpg."""
+    from imgnav.adapters.mcap import TopicSelection
+    from imgnav.api.batch import executor_for
+    from imgnav.api.perception import SegmentOptions
+    from imgnav.api.perception_batch import segment_batch
+
     options = SegmentOptions(method, _params(params), independent, floor_views, TopicSelection(image=image_topic), mcap)
     with progress_bar("segment", unit="input") as progress:
         report = segment_batch(inputs, output, options, executor_for(jobs), force, progress)
@@ -97,7 +98,13 @@ def horizons_command(
     json: JsonFlag = False,
 ) -> None:
     """Polar plot d(theta) per stop and its frontiers ([S08] II-B), as JSON and OUT/<input>/polar/STOP.png."""
-    profile = load_robot_profile(robot) if robot is not None else RobotProfile()
+    from imgnav.adapters.config_files import load_calibration, load_robot_profile
+    from imgnav.api.batch import executor_for
+    from imgnav.api.perception import HorizonOptions, SegmentOptions
+    from imgnav.api.perception_batch import horizons_batch
+    from imgnav.robot import RobotModel
+
+    profile = load_robot_profile(robot) if robot is not None else RobotModel()
     calibration = load_calibration(calib) if calib is not None else None
     seg = SegmentOptions(method, _params(params), independent=independent, floor_views_only=True, results_mcap=mcap)
     options = HorizonOptions(profile, calibration, seg)

@@ -1,11 +1,12 @@
-"""Progress bars for long jobs: on stderr, and silent when stderr is not a terminal."""
+"""Progress bars for long jobs: on stderr, and silent when stderr is not a terminal.
+
+tqdm is imported when a bar starts, so that ``imgnav --help`` does not pay for it.
+"""
 
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-
-from tqdm import tqdm
 
 
 @contextmanager
@@ -16,6 +17,8 @@ def progress_bar(desc: str, unit: str = "B") -> Iterator[Callable[[int, int], No
         desc: what is being done ("check", "import", ...).
         unit: "B" for bytes (scaled to kB/MB), else a counted thing ("frame").
     """
+    from tqdm import tqdm
+
     scaled = unit == "B"
     with tqdm(desc=desc, unit=unit, unit_scale=scaled, unit_divisor=1024, disable=None, leave=False) as bar:
 
@@ -30,6 +33,8 @@ def progress_bar(desc: str, unit: str = "B") -> Iterator[Callable[[int, int], No
 @contextmanager
 def frame_counter(desc: str) -> Iterator[Callable[[str], None]]:
     """Yield an ``on_frame(frame_id)`` callback that counts frames on a tqdm bar of unknown length."""
+    from tqdm import tqdm
+
     with tqdm(desc=desc, unit="frame", disable=None, leave=False) as bar:
 
         def tick(_frame_id: str) -> None:

@@ -9,14 +9,14 @@ import math
 import sys
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import numpy as np
 from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
-from imgnav.session import SessionInfo
+if TYPE_CHECKING:
+    from imgnav.session import SessionInfo
 
 # wide tables when piped (CI logs, files); the terminal's width otherwise
 out = Console(highlight=False, width=None if sys.stdout.isatty() else 160)
@@ -40,9 +40,10 @@ def _plain(value: Any) -> Any:
         return [_plain(v) for v in value]
     if isinstance(value, Path):
         return str(value)
-    if isinstance(value, np.ndarray):
+    np = sys.modules.get("numpy")  # not imported yet: no value can be an array (and start-up stays fast)
+    if np is not None and isinstance(value, np.ndarray):
         return value.tolist()
-    if isinstance(value, np.generic):
+    if np is not None and isinstance(value, np.generic):
         return value.item()
     if isinstance(value, float) and not math.isfinite(value):
         return None

@@ -12,8 +12,6 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
-from imgnav.adapters.html_report import IMAGES_DIR, write_report
-from imgnav.api.report import ReportOptions, collect_report
 from imgnav.errors import ExitCode
 
 from .options import JsonFlag, ParamsFile
@@ -37,6 +35,9 @@ def report_command(
     json: JsonFlag = False,
 ) -> None:
     """Summary, floor overlays, polar plots, maps, localisation, routes and scores, as one HTML page."""
+    from imgnav.adapters.html_report import IMAGES_DIR, write_report
+    from imgnav.api.report import ReportOptions, collect_report
+
     options = ReportOptions(_params(params), overlays, polar, worst, evaluate=not no_eval)
     report = collect_report(inputs, options, exclude=output / IMAGES_DIR,
                             on_step=lambda text: err.print(text) if err.is_terminal else None)  # fmt: skip

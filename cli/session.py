@@ -6,20 +6,19 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from imgnav.adapters.batch_files import expand_inputs
-from imgnav.adapters.mcap import TopicSelection
-from imgnav.api.batch import executor_for
-from imgnav.api.session import import_session, recover, session_info, session_info_batch
 from imgnav.errors import ExitCode
 
 from .batch import finish_batch, print_batch_summary
 from .options import CalibTopic, HeadTopic, ImageTopic, Jobs, JsonFlag, McapPath, OdomTopic, OutPath
 from .progress import progress_bar
 from .render import err, print_json, print_session_info
+
+if TYPE_CHECKING:
+    from imgnav.adapters.mcap import TopicSelection
 
 app = typer.Typer(help="Inspect, import and recover MCAP sessions.", no_args_is_help=True)
 
@@ -39,6 +38,11 @@ def info_command(
     Exits 3 when a file is truncated or corrupt (what is damaged is said on stderr). With several
     sessions, a summary table follows their summaries.
     """
+    from imgnav.adapters.batch_files import expand_inputs
+    from imgnav.adapters.mcap import TopicSelection
+    from imgnav.api.batch import executor_for
+    from imgnav.api.session import session_info_batch
+
     selection = TopicSelection(image_topic, calib_topic, odom_topic, head_topic)
     expanded = expand_inputs(paths)
     if len(expanded) == 1:
@@ -58,6 +62,8 @@ def info_command(
 
 
 def _info_one(path: Path, selection: TopicSelection, json: bool) -> None:
+    from imgnav.api.session import session_info
+
     with progress_bar("check") as progress:
         info = session_info(path, selection, on_progress=progress)
     if json:
@@ -83,6 +89,8 @@ def import_command(
     json: JsonFlag = False,
 ) -> None:
     """Turn a folder of images into a session; each frame keeps its file stem as frame id."""
+    from imgnav.api.session import import_session
+
     with progress_bar("import", unit="frame") as progress:
         report = import_session(folder, output, calib, poses, rate, on_progress=progress)
     if json:
@@ -100,6 +108,8 @@ def recover_command(broken: McapPath, output: OutPath, json: JsonFlag = False) -
 
     Rebuilds the index and summary. Exits 3 when any message was lost.
     """
+    from imgnav.api.session import recover
+
     with progress_bar("recover") as progress:
         report = recover(broken, output, on_progress=progress)
     if json:

@@ -7,20 +7,20 @@ import signal
 import sys
 import threading
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.table import Table
 
-from imgnav.api.serve import ServeAddresses, ServeRequest, serve_sim
-from imgnav.api.sim import RecordRequest, RenderRequest, list_worlds, map_to_file, record_to_file, render_to_file
 from imgnav.errors import ConfigError
-from imgnav.session import Pose2D
-from imgnav.sim.render import SensorEffects
 
 from .options import Blur, Exposure, JpegArtefacts, JsonFlag, Noise, OutPath, RadialK1
 from .progress import progress_bar
 from .render import out, print_json
+
+if TYPE_CHECKING:
+    from imgnav.api.serve import ServeAddresses
+    from imgnav.session import Pose2D
 
 app = typer.Typer(help="Simulated pan-tilt robot in indoor worlds, with ground truth.", no_args_is_help=True)
 
@@ -28,6 +28,8 @@ WorldArg = Annotated[str, typer.Argument(help="A built-in world (see 'imgnav sim
 
 
 def _pose(text: str, flag: str = "--pose") -> Pose2D:
+    from imgnav.session import Pose2D
+
     try:
         x, y, yaw = (float(v) for v in text.split(","))
     except ValueError:
@@ -39,6 +41,8 @@ def _pose(text: str, flag: str = "--pose") -> Pose2D:
 @app.command("worlds")
 def worlds_command(json: JsonFlag = False) -> None:
     """List the built-in worlds with their size."""
+    from imgnav.api.sim import list_worlds
+
     rows = list_worlds()
     if json:
         print_json(rows)
@@ -66,6 +70,9 @@ def render_command(
     k1: RadialK1 = 0.0,
 ) -> None:
     """Render what the robot's camera sees from a pose."""
+    from imgnav.api.sim import RenderRequest, render_to_file
+    from imgnav.sim.render import SensorEffects
+
     try:
         width, height = (int(v) for v in size.lower().split("x"))
     except ValueError:
@@ -83,6 +90,8 @@ def map_command(
     run: Annotated[Path | None, typer.Option("--run", help="Draw this recorded session's paths.")] = None,
 ) -> None:
     """Draw the world from above, with a run's true and odometry trajectories."""
+    from imgnav.api.sim import map_to_file
+
     print(map_to_file(world, output, run))
 
 
@@ -101,6 +110,9 @@ def record_command(
     json: JsonFlag = False,
 ) -> None:
     """Drive the simulated robot and record a session with ground truth."""
+    from imgnav.api.sim import RecordRequest, record_to_file
+    from imgnav.sim.render import SensorEffects
+
     effects = SensorEffects(exposure, noise, blur, jpeg)
     route_file = None if route == "random" else Path(route)
     request = RecordRequest(world, steps, seed, route_file, effects=effects, radial_k1=k1)
@@ -132,6 +144,8 @@ def serve_command(
     stderr: a line for every $STOP executed and for a cut camera stream; on exit, the counts and
     the simulator's ground truth ('truth: x X y Y yaw DEG', the gap to the station when it has one).
     """
+    from imgnav.api.serve import ServeRequest, serve_sim
+
     stop = threading.Event()
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, lambda *_: stop.set())
