@@ -58,10 +58,13 @@ def build_command(
     print(f"built {report.nodes} nodes, {report.edges} edges ({report.stations} station nodes) from "
           f"{report.stops} panoramas, {report.frames} frames in {report.seconds:.1f} s "
           f"({report.frames_per_s:.1f} frames/s), {report.index_note} -> {report.output}")  # fmt: skip
+    if report.replayed:
+        print("an exploration's recording: its stop log replayed with the run's params and robot model")
 
 
 def _plain_report(report: Any) -> dict[str, Any]:
-    fields = ("output", "builder", "sessions", "frames", "stops", "nodes", "edges", "stations", "seconds", "index_note")
+    fields = ("output", "builder", "sessions", "frames", "stops", "nodes", "edges", "stations", "seconds", "index_note",
+              "replayed")
     plain = {name: getattr(report, name) for name in fields}
     plain["output"] = str(plain["output"])
     plain["frames_per_s"] = report.frames_per_s

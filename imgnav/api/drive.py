@@ -29,6 +29,7 @@ from imgnav.adapters.serial_robot import SerialRobot
 from imgnav.api.drive_route import RouteRun, goal_node, goto, home_run, marker_geometry
 from imgnav.api.drive_status import DriveStatus, OnStatus, Watched
 from imgnav.api.graph import params_json
+from imgnav.api.replay import run_metadata
 from imgnav.control.explore import ExplorePolicy, ExploreStop, explore
 from imgnav.errors import ConfigError, LocalisationError, MappingError
 from imgnav.graph.model import MapGraph
@@ -105,6 +106,7 @@ class _Link:
 
     record: Path | None = None
     robot: Watched
+    journal: RecordingRobot | None = None  # the recorder, where there is one: the explorer logs its decisions there
 
 
 @contextmanager
@@ -114,10 +116,11 @@ def _linked(request: DriveRequest, on_status: OnStatus | None) -> Iterator[_Link
     camera = CameraSource(request.camera)
     try:
         with SerialRobot(request.port, camera, request.calibration) as serial_robot:
-            recorder = RecordingRobot(serial_robot, request.record) if request.record is not None else None
+            meta = run_metadata(params_json(request.params), request.profile)  # a recorded explore run replays
+            recorder = RecordingRobot(serial_robot, request.record, meta) if request.record is not None else None
             try:
                 robot: Robot = recorder if recorder is not None else serial_robot
-                link.robot = Watched(robot, on_status)
+                link.robot, link.journal = Watched(robot, on_status), recorder
                 yield link
             finally:
                 link.record = recorder.close() if recorder is not None else None  # first: keep what was recorded
@@ -162,8 +165,8 @@ def drive_explore(request: DriveRequest, on_status: OnStatus | None = None) -> D
             watched.report("")
 
         watched.phase = "stop 1"
-        result = explore(watched, params, request.policy, body=request.profile,
-                         on_stop=stopped)  # fmt: skip
+        result = explore(watched, params, request.policy, body=request.profile, on_stop=stopped,
+                         journal=link.journal)  # fmt: skip
     map_path = None
     if request.map_path is not None:
         graph = result.graph

@@ -21,6 +21,7 @@ from imgnav.adapters.mcap import open_session
 from imgnav.adapters.recording_robot import RecordingRobot, command_bumped, read_commands
 from imgnav.adapters.world_files import load_world
 from imgnav.api.graph import params_json
+from imgnav.api.replay import recorded_run, run_metadata
 from imgnav.control.explore import ExploreEnd, ExplorePolicy, ExploreResult, explore
 from imgnav.errors import ExitCode, ImgnavError, InputError, LocalisationError
 from imgnav.evaluation.explore import CoverageFloor, ExploreScore, coverage_floor, score_exploration, score_recording
@@ -129,10 +130,12 @@ def explore_sim(request: ExploreRequest) -> ExploreReport:
     rng = np.random.default_rng(request.seed)
     recorder = None
     if request.record is not None:
-        recorder = RecordingRobot(sim, request.record, _record_metadata(request, request.robot.camera_height_m))
+        meta = _record_metadata(request, request.robot.camera_height_m)
+        meta |= run_metadata(params_json(params), request.robot)  # its stops replay offline
+        recorder = RecordingRobot(sim, request.record, meta)
     robot: Robot = recorder if recorder is not None else sim
     try:
-        result = explore(robot, params, ExplorePolicy(request.policy), body=request.robot, rng=rng)
+        result = explore(robot, params, ExplorePolicy(request.policy), body=request.robot, rng=rng, journal=recorder)
     finally:
         record = recorder.close() if recorder is not None else None
     floor = coverage_floor(world, request.robot.radius_m)
@@ -195,9 +198,9 @@ class RunReport:
     policy: str  # from the recording's metadata; "" when it does not say
     frames: int
     floor_views: int  # the tilted frames scored
-    stops: int  # panoramas, grouped as graph build groups them
-    nodes: int  # the map's nodes when scored through a map, else the stops
-    edges: int | None  # the map's edges; None for a bare recording
+    stops: int  # the explorer's stops (its stop log), else panoramas grouped as graph build groups them
+    nodes: int  # the map's nodes when scored through a map, else those of the map the stop log replays to
+    edges: int | None  # ...and its edges; None for a bare recording without a stop log
     travelled_m: float  # the true pose steps between consecutive frames, added up
     collisions: int  # commands whose motion bumped
     coverage: float  # share of all the free floor seen (the primary figure)
@@ -301,9 +304,14 @@ def eval_explore_run(run: Path, world: str, floor: CoverageFloor, params: Params
     except InputError as err:
         raise type(err)(f"{run}: {err}") from err
     s = scored.score
-    nodes, edges = (map_file.nodes, map_file.edges) if map_file is not None else (scored.stops, None)
+    stops, nodes, edges = scored.stops, scored.stops, None
+    if (replayed := recorded_run(run)) is not None:  # an exploration's stop log: the stops and map its robot made
+        graph = replayed.graph()
+        stops, nodes, edges = len(replayed.stops), len(graph.nodes), len(graph.edges)
+    if map_file is not None:
+        nodes, edges = map_file.nodes, map_file.edges
     report = RunReport(run, world, meta.get("world", ""), meta.get("policy", ""), scored.frames, scored.floor_views,
-                       scored.stops, nodes, edges, s.travelled_m, s.collisions, s.coverage, s.coverage_reachable,
+                       stops, nodes, edges, s.travelled_m, s.collisions, s.coverage, s.coverage_reachable,
                        s.metres_to_target, s.target, map_file.path if map_file is not None else None)  # fmt: skip
     return report, s
 

@@ -18,6 +18,7 @@ from imgnav.adapters.graph_export import export_graphml, export_json, export_mca
 from imgnav.adapters.image_files import write_image
 from imgnav.adapters.map_store import load_map, save_map
 from imgnav.adapters.mcap import open_session
+from imgnav.api.replay import RecordedRun, recorded_run
 from imgnav.errors import CalibrationError, LocalisationError, MappingError
 from imgnav.graph.build import BUILDERS, BuildEvent, Stop, StopAssembler
 from imgnav.graph.chart import draw_growth
@@ -58,6 +59,7 @@ class BuildReport:
     seconds: float
     events: tuple[BuildEvent, ...] = ()
     index_note: str = ""
+    replayed: bool = False  # an exploration's recording: its stop log replayed with the run's params
 
     @property
     def frames_per_s(self) -> float:
@@ -92,6 +94,8 @@ def build_graph(runs: list[Path], options: BuildOptions | None = None, on_frame:
     if opts.builder not in BUILDERS:
         msg = f"unknown builder {opts.builder!r}; choose one of {', '.join(BUILDERS)}"
         raise MappingError(msg)
+    if len(runs) == 1 and opts.builder == "sequence" and (run := recorded_run(runs[0])) is not None:
+        return _replayed(run)
     params = opts.params
     graph = MapGraph(builder=opts.builder, sources=[str(r) for r in runs], params_json=params_json(params))
     builder = BUILDERS[opts.builder](graph, params, opts.calibration, opts.robot)
@@ -111,6 +115,18 @@ def build_graph(runs: list[Path], options: BuildOptions | None = None, on_frame:
     stations = sum(NodeFlag.STATION in n.flags for n in graph.nodes)
     report = BuildReport(Path(), opts.builder, tuple(str(r) for r in runs), counter[0], stops, len(graph.nodes),
                          len(graph.edges), stations, seconds, tuple(events))  # fmt: skip
+    return graph, report
+
+
+def _replayed(run: RecordedRun) -> tuple[MapGraph, BuildReport]:
+    """An exploration's recording: the map its robot made, from its stop log (with the run's params)."""
+    start = time.perf_counter()
+    graph = run.graph()
+    graph.params_json = params_json(run.params)
+    frames = sum(len(s.observation.panorama) for s in run.stops)
+    stations = sum(NodeFlag.STATION in n.flags for n in graph.nodes)
+    report = BuildReport(Path(), "sequence", (str(run.path),), frames, len(run.stops), len(graph.nodes),
+                         len(graph.edges), stations, time.perf_counter() - start, (), replayed=True)  # fmt: skip
     return graph, report
 
 

@@ -18,6 +18,7 @@ from imgnav.adapters.frame_sources import InputFailure, SourcedFrame, iter_input
 from imgnav.adapters.image_files import write_image
 from imgnav.adapters.mcap import ImageFormat, SessionWriter, TopicSelection
 from imgnav.api.batch_runner import JobRow
+from imgnav.api.replay import RecordedRun, recorded_run
 from imgnav.errors import ExitCode, ImgnavError
 from imgnav.params import Params
 from imgnav.perception.floor import FloorMethod, FloorModel, FloorResult, segment_floor
@@ -238,18 +239,41 @@ def horizons_inputs(inputs: list[Path], output: Path, options: HorizonOptions | 
     results = opts.segment.results_mcap
     writer = SessionWriter(results, ImageFormat.JPEG, 90) if results is not None else None
     try:
-        for index, stop in enumerate(group_stops(polar_items(inputs, opts, failures, on_frame))):
+        plain = []
+        for path in inputs:
+            run = _recorded(path, failures)
+            if run is None:
+                plain.append(path)
+                continue
+            for replayed in run.stops:  # an exploration's recording: the stops its robot made
+                obs = replayed.observation
+                stop = _Stop(str(path), None, list(obs.floor_views), list(obs.plots), list(obs.masks))
+                stops.append(_horizon(output, len(stops), stop, obs.polar, obs.frontiers, writer))
+        for stop in group_stops(polar_items(plain, opts, failures, on_frame)):
             polar = merge_polar(stop.plots, opts.segment.params.horizon)
             frontiers = tuple(detect_frontiers(polar, opts.segment.params.frontier, 0.0))
-            picture = write_image(Path(output) / "polar" / f"{index:04d}.png", draw_polar(polar, list(frontiers)))
-            ids = tuple(f.frame_id for f in stop.frames)
-            stops.append(StopHorizon(index, stop.source, ids, polar, frontiers, picture))
-            if writer is not None:
-                _write_stop(writer, stop, polar, frontiers)
+            stops.append(_horizon(output, len(stops), stop, polar, frontiers, writer))
     finally:
         if writer is not None:
             writer.close()
     return HorizonReport(Path(output), tuple(stops), tuple(failures), opts.segment.params)
+
+
+def _recorded(path: Path, failures: list[InputFailure]) -> RecordedRun | None:
+    """An exploration's recording replayed (None: not one, or it failed: the failure is listed)."""
+    try:
+        return recorded_run(path) if path.is_file() else None
+    except ImgnavError as err:
+        failures.append(InputFailure(str(path), str(err)))
+        return None
+
+
+def _horizon(output: Path, index: int, stop: _Stop, polar: PolarRange, frontiers: tuple[Frontier, ...],
+             writer: SessionWriter | None) -> StopHorizon:  # fmt: skip
+    picture = write_image(Path(output) / "polar" / f"{index:04d}.png", draw_polar(polar, list(frontiers)))
+    if writer is not None:
+        _write_stop(writer, stop, polar, frontiers)
+    return StopHorizon(index, stop.source, tuple(f.frame_id for f in stop.frames), polar, frontiers, picture)
 
 
 def _write_stop(writer: SessionWriter, stop: _Stop, polar: PolarRange, frontiers: tuple[Frontier, ...]) -> None:

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 
 from imgnav.control.servo_geometry import compose
 from imgnav.robot import Motion, Robot
@@ -40,8 +41,10 @@ def _inverse(pose: Pose2D) -> Pose2D:
 class AnchoredRobot:
     """A :class:`Robot` whose odometry (and its frames' odometry) is the map frame's: ``T_map_odom * odom``."""
 
-    def __init__(self, robot: Robot) -> None:
+    def __init__(self, robot: Robot, on_anchor: Callable[[Pose2D], None] | None = None) -> None:
+        """Args: the robot; called with the new ``map_from_odom`` at every re-anchoring (a recording's log)."""
         self.robot = robot
+        self.on_anchor = on_anchor
         self.map_from_odom = _IDENTITY
         self.last_move: tuple[Pose2D, Pose2D] | None = None  # the last straight move's start and end, raw odometry
 
@@ -53,6 +56,8 @@ class AnchoredRobot:
         """
         before = self.map_from_odom
         self.map_from_odom = compose(pose, _inverse(self.robot.odometry()))
+        if self.on_anchor is not None:
+            self.on_anchor(self.map_from_odom)
         return compose(self.map_from_odom, _inverse(before))
 
     def _mapped(self, odom: Pose2D) -> Pose2D:

@@ -29,7 +29,15 @@ from imgnav.control.explore_route import (
     follow_route,
     servo_route,
 )
-from imgnav.control.explore_run import SAME_PLACE_M, ExploreEnd, ExplorePolicy, ExploreResult, ExploreRun, ExploreStop
+from imgnav.control.explore_run import (
+    SAME_PLACE_M,
+    ExploreEnd,
+    ExplorePolicy,
+    ExploreResult,
+    ExploreRun,
+    ExploreStop,
+    Journal,
+)
 from imgnav.control.servo_geometry import wrap
 from imgnav.errors import ConfigError, NoRouteError
 from imgnav.graph.model import MapGraph
@@ -215,7 +223,8 @@ def _random_step(run: ExploreRun, here: ExploreStop, rng: np.random.Generator) -
 
 def explore(robot: Robot, params: Params | None = None, policy: ExplorePolicy = ExplorePolicy.FRONTIER, *,
             body: RobotModel | None = None, rng: np.random.Generator | None = None,
-            follower: RouteFollower | None = None, on_stop: OnStop | None = None) -> ExploreResult:  # fmt: skip
+            follower: RouteFollower | None = None, on_stop: OnStop | None = None,
+            journal: Journal | None = None) -> ExploreResult:  # fmt: skip
     """Explore until nothing is left or a limit is hit; the map grows at every stop ([S08] Alg. 1).
 
     Args:
@@ -226,6 +235,7 @@ def explore(robot: Robot, params: Params | None = None, policy: ExplorePolicy = 
         rng: the random walk's draws (default: seed 0).
         follower: how a backtracking route is driven (default: ``explore.backtrack`` of :data:`FOLLOWERS`).
         on_stop: called after every stop with it and the number of frontiers still open (a live panel).
+        journal: logs every stop and re-anchoring (a recording keeps them, so it replays to this run).
 
     Returns:
         The map, the stops and the run's distance, collisions and end reason.
@@ -245,7 +255,8 @@ def explore(robot: Robot, params: Params | None = None, policy: ExplorePolicy = 
             msg = f"unknown explore.backtrack {p.explore.backtrack!r}; choose one of {', '.join(FOLLOWERS)}"
             raise ConfigError(msg)
         follower = FOLLOWERS[p.explore.backtrack]
-    run = ExploreRun(AnchoredRobot(robot), p, body or RobotModel())
+    anchored = AnchoredRobot(robot, journal.anchored if journal is not None else None)
+    run = ExploreRun(anchored, p, body or RobotModel(), journal)
     here: ExploreStop | None = run.stop(None)
     while here is not None:
         if on_stop is not None:

@@ -8,8 +8,10 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import StrEnum
+from typing import Protocol
 
 from imgnav.control.anchor import AnchoredRobot, moved
 from imgnav.control.drive_check import CheckResult, check_drive, check_drive_before_turn, colour_free_m
@@ -26,9 +28,10 @@ from imgnav.graph.build import SequenceBuilder, Stop
 from imgnav.graph.model import EdgeKind, MapGraph, PoseSource
 from imgnav.params import Params
 from imgnav.perception.floor import FloorModel, segment_floor
-from imgnav.perception.stop import Observation, observe
+from imgnav.perception.stop import Observation, moved_observation, observe
 from imgnav.robot import RobotModel
 from imgnav.session import Frame, HeadAngles, Pose2D
+from imgnav.session.journal import IDENTITY, StopRecord
 
 
 class ExplorePolicy(StrEnum):
@@ -49,6 +52,20 @@ class ExploreEnd(StrEnum):
     NO_ROUTE = "no_route"  # frontiers were open, but no driven leg led to them any more (given up)
     MAX_STOPS = "max_stops"
     MAX_DISTANCE = "max_distance"
+
+
+class Journal(Protocol):
+    """Where an exploration logs what it decided (a recording's ``/imgnav/stop`` and ``/imgnav/anchor``)."""
+
+    def anchored(self, map_from_odom: Pose2D) -> None:
+        """The odometry was re-anchored: map pose = ``map_from_odom`` * odometry from now on."""
+
+    def stopped(self, record: StopRecord) -> None:
+        """A stop was made (its views, the checks it used, how it was linked)."""
+
+
+def _ids(frames: Sequence[Frame]) -> tuple[str, ...]:
+    return tuple(f.frame_id for f in frames)
 
 
 @dataclass(frozen=True, slots=True)
@@ -77,8 +94,8 @@ class ExploreResult:
 class ExploreRun:
     """The state one exploration carries: map, open list, floor model, bookkeeping."""
 
-    def __init__(self, robot: AnchoredRobot, params: Params, body: RobotModel) -> None:
-        self.robot, self.params, self.body = robot, params, body
+    def __init__(self, robot: AnchoredRobot, params: Params, body: RobotModel, journal: Journal | None = None) -> None:
+        self.robot, self.params, self.body, self.journal = robot, params, body, journal
         self.graph = MapGraph(builder="sequence")
         self.builder = SequenceBuilder(self.graph, params, robot.calibration, body)
         sight = (robot.calibration, body.floor_tilt_rad, body.camera_height_m)
@@ -111,8 +128,9 @@ class ExploreRun:
                                   self.body, previous, checks)  # fmt: skip
         self.builder.add(Stop(list(obs.panorama)))
         node = len(self.graph.nodes) - 1
+        taken, change = obs, IDENTITY
         if linked_from is not None and not same_place and self.params.explore.visual_heading:
-            obs = self.visual_heading(obs, linked_from, node)
+            obs, change = self.visual_heading(obs, linked_from, node)
         opened = self.book.add_stop(obs.odom, obs.polar, list(obs.frontiers))
         if linked_from is not None and linked_from != node:
             key = (min(linked_from, node), max(linked_from, node))
@@ -125,30 +143,31 @@ class ExploreRun:
                                                    obs.odom.y_m - previous.odom.y_m) >= SAME_PLACE_M  # fmt: skip
         self.places += int(new_place)
         record = ExploreStop(node, obs, self.travelled_m, opened, tuple(self.looks))
+        if self.journal is not None:
+            self.journal.stopped(StopRecord(node, _ids(taken.floor_views), _ids(taken.panorama), _ids(checks),
+                                            taken.odom, linked_from, same_place, change))  # fmt: skip
         self.looks.clear()
         self.stops.append(record)
         return record
 
-    def visual_heading(self, obs: Observation, came_from: int, node: int) -> Observation:
+    def visual_heading(self, obs: Observation, came_from: int, node: int) -> tuple[Observation, Pose2D]:
         """After a drive from ``came_from``, the heading as the two panoramas' essential matrix turns it.
 
         The sequence builder related the new node to the one it was driven from ([S08] II-C); an
         essential-matrix yaw with ``explore.visual_heading_min_inliers`` inliers replaces the wheels'
         turn since then (the pose stays where the odometry put it), and the stop, its node and its
-        frames move to the re-anchored frame.
+        frames move to the re-anchored frame. Returns the observation and the change of frame (identity: none).
         """
         edge = self.graph.edges.get((min(came_from, node), max(came_from, node)))
         previous, here = self.graph.nodes[came_from].odom, self.graph.nodes[node].odom
         if edge is None or edge.source is not PoseSource.ESSENTIAL or previous is None or here is None:
-            return obs
+            return obs, IDENTITY
         if edge.inliers < self.params.explore.visual_heading_min_inliers:
-            return obs
+            return obs, IDENTITY
         turn = edge.pose.yaw_rad if edge.a == came_from else -edge.pose.yaw_rad
         change = self.robot.anchor(Pose2D(here.x_m, here.y_m, wrap(previous.yaw_rad + turn)))
         self.graph.nodes[node].odom = compose(change, here)
-        return dataclasses.replace(obs, odom=compose(change, obs.odom),
-                                   floor_views=tuple(moved(f, change) for f in obs.floor_views),
-                                   panorama=tuple(moved(f, change) for f in obs.panorama))  # fmt: skip
+        return moved_observation(obs, lambda f: moved(f, change), compose(change, obs.odom)), change
 
     def move(self, distance_m: float) -> bool:
         """Drive straight; on a bump back off. Returns whether it bumped."""

@@ -15,12 +15,14 @@ unknown) and all its views are segmented again.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
 
+from imgnav.errors import InputError
 from imgnav.params import Params
 from imgnav.perception.floor import FloorModel, segment_floor
 from imgnav.perception.floor_model import learn_floor_region
@@ -90,6 +92,9 @@ def observe(look: Look, odom: Pose2D, calibration: CameraCalibration, model: Flo
     tilt = body.floor_tilt_rad
     pans = first_pans(body, previous is None) if pans is None else pans
     floor_views, pans = _looked(look, pans, tilt)
+    if not floor_views:
+        msg = f"no floor view at the robot model's floor tilt ({math.degrees(tilt):.1f} deg) among the stop's frames"
+        raise InputError(msg)
     masks, model = _segment(floor_views, model, params)
     learned = False
     evidence = (_evidence(floor_views, masks, previous, checks, odom, params, body, calibration)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from enum import StrEnum
 from importlib import resources
@@ -20,7 +21,7 @@ from numpy.typing import NDArray
 from imgnav import __version__
 from imgnav.adapters.mcap import messages, result_messages, topics
 from imgnav.errors import SessionError
-from imgnav.session import CameraCalibration, Frame, PolarRange
+from imgnav.session import CameraCalibration, Frame, PolarRange, Pose2D
 
 _MSGDEFS = resources.files("imgnav.adapters.mcap") / "msgdefs"
 
@@ -115,6 +116,22 @@ class SessionWriter:
             msg = f"cannot encode frame {frame.frame_id} as {self._image_format}"
             raise SessionError(msg)
         return str(self._image_format), buf.tobytes()
+
+    def write_frame_as_read(self, frame: Frame) -> Frame:
+        """Append ``frame`` and return it as a reader of the file will decode it (its image through the
+        lossy JPEG, where that is the format): a robot that acts on what it records can be replayed exactly."""
+        encoded = self._encode(frame)
+        decoded = cv2.imdecode(np.frombuffer(encoded[1], dtype=np.uint8), cv2.IMREAD_COLOR)
+        if decoded is None:
+            msg = f"cannot decode frame {frame.frame_id} after encoding it as {self._image_format}"
+            raise SessionError(msg)
+        odom = frame.odom
+        if odom is not None:  # odometry is stored as a quaternion: the heading comes back through it
+            _qx, _qy, qz, qw = odom.quaternion()
+            odom = Pose2D.from_quaternion(odom.x_m, odom.y_m, qz, qw)
+        stored = dataclasses.replace(frame, image=np.asarray(decoded, dtype=np.uint8), odom=odom)
+        self.write_frame(stored, encoded)
+        return stored
 
     def write_frame(self, frame: Frame, encoded: tuple[str, bytes] | None = None) -> None:
         """Append one frame with its calibration, head angles, odometry and ground truth.
