@@ -1,12 +1,14 @@
-"""``imgnav drive goto`` and ``drive home``: the servoing and homing loops, live.
+"""``imgnav drive goto`` and ``drive home``: the servoing and homing runs, live.
+
+The loops that drive the robot live in :mod:`imgnav.control`; this module finds the goal, calls
+them and turns what they return into a :class:`RouteRun`.
 
 * goto ([S08] II-D): the goal is a node id, or an image localised against the map
-  (:func:`goal_node`). The robot localises its current view (a zero-tilt panorama,
-  :func:`~imgnav.control.home.localise_here`), plans the fastest route ([S08] travel-time weights
-  over the drivable edges) and servos to each waypoint in turn (:meth:`Servo.to_node`); a servo
-  that fails triggers a re-localisation and a new plan, at most ``MAX_REPLANS`` times, then the
-  run stops with the last servo's reason. The pose reached at one waypoint, carried through the
-  edge, is the next one's guess (as in homing).
+  (:func:`goal_node`). :func:`imgnav.control.goto.goto` localises a zero-tilt panorama, plans the
+  fastest route ([S08] travel-time weights over the drivable edges) and servos to each waypoint
+  in turn; a servo that fails triggers a re-localisation and a new plan, at most
+  :data:`~imgnav.control.goto.MAX_REPLANS` times, then the run stops with the last servo's reason.
+  Each phase ("localising", "waypoint 2 of 5 (node 7)") is shown on the live panel.
 * home ([M07] III-C): :func:`imgnav.control.home.home` itself, exactly as ``eval home`` runs it
   (plan to the station nodes, servo, dock by the marker, [M07] weights updated on a copy of the
   map, which the caller saves).
@@ -23,17 +25,14 @@ from pathlib import Path
 from imgnav.adapters.image_files import read_image
 from imgnav.adapters.world_files import load_world
 from imgnav.api.drive_status import Watched
-from imgnav.control.home import MAX_REPLANS, drivable, home, localise_here
+from imgnav.control.goto import goto as goto_node
+from imgnav.control.home import home
 from imgnav.control.home_marker import MarkerGeometry
-from imgnav.control.servo import Servo
-from imgnav.control.servo_geometry import compose, pose_from_relative
-from imgnav.errors import ConfigError, LocalisationError, MappingError, NoRouteError
+from imgnav.errors import ConfigError, LocalisationError, MappingError
 from imgnav.graph.model import MapGraph
-from imgnav.graph.plan import Planner, RouteWeights
 from imgnav.localise.localiser import Localiser
 from imgnav.params import Params
 from imgnav.robot import RobotModel
-from imgnav.session import Pose2D
 from imgnav.sim.station_marker import marker_from_station
 
 
@@ -115,48 +114,18 @@ def goal_node(target: str, graph: MapGraph, localiser: Localiser) -> tuple[int, 
 
 
 def goto(robot: Watched, graph: MapGraph, localiser: Localiser, goal: int, goal_text: str, params: Params) -> RouteRun:
-    """Localise, plan and servo to ``goal``; re-localise and re-plan after a failed servo.
+    """[S08] II-D goto by :func:`imgnav.control.goto.goto`, each phase shown on the live panel.
 
     Never raises for a lost view or a missing route: the run stops with the reason.
     """
-    servo = Servo(graph, localiser.features, params)
-    usable = drivable(graph, params.home.max_shortcut_m)
-    route: tuple[int, ...] = ()
-    reached, why = 0, ""
-    for attempt in range(MAX_REPLANS + 1):
-        robot.phase = "localising" + (f" (re-plan {attempt} of {MAX_REPLANS})" if attempt else "")
-        where = localise_here(robot, localiser, graph)
-        if where is None:
-            why = "not localised: no panorama view matched the map"
-            return RouteRun(goal_text, False, None, route, reached, why)
-        node, guess = where
-        try:
-            route = Planner(usable, RouteWeights.S08).route(node, [goal]).nodes
-        except NoRouteError as err:
-            return RouteRun(goal_text, False, None, route, reached, str(err))
-        reached, why = _follow(robot, servo, usable, route, guess, params)
-        if reached == len(route):
-            return RouteRun(goal_text, True, None, route, reached, "")
-    why = f"servo failed {MAX_REPLANS + 1} times: {why}"
-    return RouteRun(goal_text, False, None, route, reached, why)
 
+    def shown(phase: str, doing: str) -> None:
+        robot.phase = phase
+        if doing:
+            robot.report(doing)
 
-def _follow(robot: Watched, servo: Servo, graph: MapGraph, route: tuple[int, ...], guess: Pose2D, params: Params
-            ) -> tuple[int, str]:  # fmt: skip
-    """Servo along ``route``; (waypoints reached, the failed servo's reason or "")."""
-    sp = params.servo
-    for k, node in enumerate(route):
-        robot.phase = f"waypoint {k + 1} of {len(route)} (node {node})"
-        robot.report("servo")
-        last = k == len(route) - 1
-        result = servo.to_node(robot, node, guess, sp.tolerance_m if last else sp.via_tolerance_m)
-        if not result.reached:
-            return k, result.reason
-        if not last:
-            nxt = route[k + 1]
-            edge = graph.edges[(min(node, nxt), max(node, nxt))]
-            guess = compose(pose_from_relative(edge.pose_from(nxt)), result.pose)
-    return len(route), ""
+    result = goto_node(robot, graph, localiser, goal, params, on_phase=shown)
+    return RouteRun(goal_text, result.arrived, None, result.route, result.reached, result.reason)
 
 
 def home_run(robot: Watched, graph: MapGraph, localiser: Localiser, marker: MarkerGeometry, params: Params,

@@ -45,8 +45,6 @@ from imgnav.robot import Robot, RobotModel
 from imgnav.session.calibration import CameraCalibration
 from imgnav.session.model import Pose2D
 
-MAX_REPLANS = 2  # re-localise and re-plan at most this often after a failed servo (goto; home: HomeParams)
-
 
 @dataclass(frozen=True, slots=True)
 class HomeResult:
