@@ -1,8 +1,9 @@
 """Map builders, on-line: frames in one at a time, the graph grows as they come ([S08] II-C, [M07] III-B).
 
-The same code serves a recorded session and a live robot: :class:`StopAssembler` groups the
-zero-tilt frames of one stop into a panorama, and a builder turns each panorama into a node and
-edges.
+This module holds the builders; the same code serves a recorded session and a live robot: a
+builder turns each panorama (a :class:`Stop`, the zero-tilt frames of one stop, which
+:class:`StopAssembler` groups; both live in :mod:`imgnav.graph.stops` and are re-exported here) into
+a node and edges.
 
 * :class:`SequenceBuilder` ([S08] II-C): every stop is a node; an edge joins consecutive stops
   (the robot moved directly between them), and a loop-closure edge joins a new node to an old one
@@ -21,7 +22,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import cv2
 import numpy as np
@@ -32,72 +33,15 @@ from imgnav.graph.features import SiftExtractor, descriptor_matrix, ratio_matche
 from imgnav.graph.model import Edge, EdgeKind, MapGraph, Node, NodeFlag, RelativePose, View
 from imgnav.graph.relpose import NodePose, node_pose
 from imgnav.graph.station import sees_station
-from imgnav.params import GraphParams, Params
+from imgnav.graph.stops import Stop, StopAssembler, _by_pan
+from imgnav.params import Params
 from imgnav.robot import RobotModel
 from imgnav.session.calibration import CameraCalibration
-from imgnav.session.model import Frame, Pose2D
 
 JPEG_QUALITY = 90  # stored views ([S08] II-C keeps the images with their features)
 FLANN_TREES = 4  # k-d trees of the incremental builder's index
 FLANN_CHECKS = 64  # leaves visited per query: recall of the nearest neighbour vs speed
 RECOGNISE_CANDIDATES = 5  # vertices with most index votes that are matched view to view
-
-
-@dataclass(slots=True)
-class Stop:
-    """The zero-tilt frames taken at one robot position: a panorama ([S08] II-C)."""
-
-    frames: list[Frame] = field(default_factory=list)
-    source: int = 0
-
-    @property
-    def odom(self) -> Pose2D | None:
-        return self.frames[0].odom if self.frames else None
-
-
-class StopAssembler:
-    """Groups a stream of frames into stops: consecutive panorama frames at one odometry pose.
-
-    A frame is a panorama view when its head tilt is within ``panorama_max_tilt_rad`` of level;
-    floor views (tilted) are skipped. A stop ends when the odometry changes, a pan repeats, or the
-    source changes.
-    """
-
-    def __init__(self, params: GraphParams) -> None:
-        self.params = params
-        self._current = Stop()
-
-    def push(self, frame: Frame, source: int = 0) -> Stop | None:
-        """Add a frame; returns the finished previous stop when this frame starts a new one."""
-        tilt = frame.head.tilt_rad if frame.head is not None else 0.0
-        if abs(tilt) > self.params.panorama_max_tilt_rad:
-            return None
-        cur = self._current
-        same = bool(cur.frames) and cur.source == source and _same_pose(cur.odom, frame.odom) and not any(
-            f.head is not None and frame.head is not None and abs(f.head.pan_rad - frame.head.pan_rad) < 1e-6
-            for f in cur.frames
-        )
-        if same or not cur.frames:
-            cur.frames.append(frame)
-            cur.source = source
-            return None
-        self._current = Stop([frame], source)
-        return cur
-
-    def flush(self) -> Stop | None:
-        """The last, unfinished stop (end of the stream)."""
-        cur, self._current = self._current, Stop()
-        return cur if cur.frames else None
-
-
-def _by_pan(frames: list[Frame]) -> list[Frame]:
-    return sorted(frames, key=lambda f: f.head.pan_rad if f.head is not None else 0.0)
-
-
-def _same_pose(a: Pose2D | None, b: Pose2D | None) -> bool:
-    if a is None or b is None:
-        return a is b
-    return abs(a.x_m - b.x_m) < 1e-6 and abs(a.y_m - b.y_m) < 1e-6 and abs(a.yaw_rad - b.yaw_rad) < 1e-6
 
 
 @dataclass(frozen=True, slots=True)

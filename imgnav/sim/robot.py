@@ -8,6 +8,11 @@ the way a real robot's does. Pure: faces and a ``numpy.random.Generator`` come i
 
 Frames: world frame, x east, y north, angles CCW from +x in (-pi, pi]. The odometry frame
 coincides with the world frame at :func:`spawn` unless another start is given.
+
+This module holds the robot's parameters and state, its pose arithmetic and its commands
+(:func:`spawn`, :func:`move`, :func:`turn`, :func:`point_head`); the disc's collision checks
+(:func:`collides`, :func:`obstacle_polygons`, :func:`path_points`) live in :mod:`imgnav.sim.collision`
+and are re-exported here.
 """
 
 from __future__ import annotations
@@ -16,13 +21,12 @@ import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-from numpy.typing import NDArray
 
 from imgnav.errors import ConfigError, InputError
 from imgnav.robot.model import RobotModel
 from imgnav.session.model import HeadAngles, Pose2D
-from imgnav.sim.geometry import FaceKind, Faces, distance_to_faces, inside_polygon
-from imgnav.sim.world import Point2
+from imgnav.sim.collision import collides, obstacle_polygons, path_points
+from imgnav.sim.geometry import Faces
 
 
 @dataclass(frozen=True, slots=True)
@@ -246,46 +250,6 @@ def point_head(state: RobotState, pan_rad: float, tilt_rad: float, params: Robot
     return replace(state, head=HeadAngles(pan_rad, tilt_rad))
 
 
-def obstacle_polygons(faces: Faces) -> list[tuple[Point2, ...]]:
-    """The closed outlines (obstacles and the station) among ``faces``, one polygon each."""
-    polygons: dict[tuple[int, int], list[Point2]] = {}
-    for i in np.flatnonzero(faces.kind != FaceKind.WALL):
-        key = (int(faces.kind[i]), int(faces.owner[i]))
-        polygons.setdefault(key, []).append((float(faces.a[i, 0]), float(faces.a[i, 1])))
-    return [tuple(points) for points in polygons.values()]
-
-
-def collides(faces: Faces, points_xy: NDArray[np.float64], radius_m: float) -> NDArray[np.bool_]:
-    """Whether a disc of ``radius_m`` centred at each point touches a face or stands in an obstacle.
-
-    Args:
-        faces: the world's faces.
-        points_xy: (P, 2) float64 disc centres, metres.
-        radius_m: disc radius, metres.
-
-    Returns:
-        (P,) bool, True where the disc collides.
-    """
-    pts = np.asarray(points_xy, dtype=np.float64).reshape(-1, 2)
-    hit: NDArray[np.bool_] = distance_to_faces(faces, pts) < radius_m
-    for polygon in obstacle_polygons(faces):
-        hit |= inside_polygon(pts, polygon)
-    return hit
-
-
-def path_points(pose: Pose2D, distance_m: float, step_m: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Positions along a straight drive, every ``step_m`` and at its end (the start excluded).
-
-    Returns:
-        ``(along_m, points_xy)``: (N,) float64 signed distances from the start and (N, 2) float64
-        positions, metres; empty when ``distance_m`` is 0.
-    """
-    n = math.ceil(abs(distance_m) / step_m)
-    along_m = distance_m * np.arange(1, n + 1, dtype=np.float64) / n if n else np.zeros(0)
-    heading = np.array([math.cos(pose.yaw_rad), math.sin(pose.yaw_rad)])
-    return along_m, np.array([pose.x_m, pose.y_m]) + along_m[:, None] * heading[None, :]
-
-
 def _free_distance(pose: Pose2D, distance_m: float, faces: Faces, params: RobotParams) -> float:
     """How far the robot gets along a straight drive before its disc would collide."""
     along_m, points = path_points(pose, distance_m, params.collision_step_m)
@@ -310,3 +274,7 @@ def _check_finite(what: str, *values: float) -> None:
     if not all(math.isfinite(v) for v in values):
         msg = f"{what} must be finite, got {values!r}"
         raise InputError(msg)
+
+
+__all__ = ["RobotParams", "RobotState", "advance", "collides", "move", "obstacle_polygons", "path_points", "point_head",
+           "pose_from_wheels", "rotate", "spawn", "turn", "wrap_angle"]  # fmt: skip
