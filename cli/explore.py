@@ -9,7 +9,7 @@ import typer
 
 from imgnav.errors import InputError
 
-from .options import JsonFlag, ParamsFile, Policy
+from .options import JsonFlag, ParamsFile, Policy, RobotFile, robot_model
 from .perception import _params
 from .render import print_json
 
@@ -49,6 +49,7 @@ def explore_command(
     picture: Annotated[Path | None, typer.Option(
         "--picture", help="Draw the coverage (floor seen, missed, the path) to this PNG.")] = None,
     params: ParamsFile = None,
+    robot: RobotFile = None,
     json: JsonFlag = False,
 ) -> None:
     """Explore autonomously, building the map on-line; report coverage (simulator ground truth).
@@ -61,7 +62,8 @@ def explore_command(
     if sim is None:
         msg = "explore needs a robot: pass --sim WORLD (a built-in world or a world .toml)"
         raise InputError(msg)
-    request = ExploreRequest(sim, ExplorePolicy(policy), seed, max_stops, _params(params), output, record, picture)
+    request = ExploreRequest(sim, ExplorePolicy(policy), seed, max_stops, _params(params), output, record, picture,
+                             robot_model(robot))
     report = explore_sim(request)
     if json:
         print_json(report)

@@ -13,7 +13,7 @@ from typing import Annotated, Any
 import typer
 from rich.table import Table
 
-from .options import JsonFlag, ParamsFile
+from .options import JsonFlag, ParamsFile, RobotFile, robot_model
 from .perception import _params
 from .progress import frame_counter
 from .render import out, print_json
@@ -42,6 +42,7 @@ def build_command(
     ),
     calib: Annotated[Path | None, typer.Option("--calib", help="Calibration for sessions without one.")] = None,
     params: ParamsFile = None,
+    robot: RobotFile = None,
     json: JsonFlag = False,
 ) -> None:
     """Build a map: a node per panorama, edges with five-point relative poses and odometry scale."""
@@ -49,7 +50,8 @@ def build_command(
     from imgnav.adapters.config_files import load_calibration
     from imgnav.api.graph import BuildOptions, build_map
 
-    options = BuildOptions(builder.value, _params(params), load_calibration(calib) if calib is not None else None)
+    options = BuildOptions(builder.value, _params(params), load_calibration(calib) if calib is not None else None,
+                           robot_model(robot))
     with frame_counter("graph build") as tick:
         report = build_map(expand_inputs(runs), output, options, on_frame=tick)
     if json:

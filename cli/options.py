@@ -8,9 +8,12 @@ from __future__ import annotations
 
 from enum import StrEnum
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
+
+if TYPE_CHECKING:
+    from imgnav.robot import RobotModel
 
 JsonFlag = Annotated[bool, typer.Option("--json", help="Print the result as JSON on stdout.")]
 McapPath = Annotated[Path, typer.Argument(help="An MCAP session (ROS 2 or Foxglove schemas).", show_default=False)]
@@ -22,6 +25,11 @@ HeadTopic = Annotated[str | None, typer.Option("--head-topic", help="JointState 
 ParamsFile = Annotated[
     Path | None,
     typer.Option("--params", help="TOML of stage parameters, one table per stage (floor, horizon, explore, ...)."),
+]
+RobotFile = Annotated[
+    Path | None,
+    typer.Option("--robot", help="Robot profile TOML: camera height, floor tilt and pans, width, head limits, "
+                 "station marker id (default: the simulator's robot)."),
 ]
 Exposure = Annotated[float, typer.Option("--exposure", help="Global exposure gain (lighting change).")]
 Noise = Annotated[float, typer.Option("--noise", help="Gaussian pixel noise, 8-bit units.")]
@@ -41,3 +49,11 @@ class Policy(StrEnum):
 
     FRONTIER = "frontier"  # [S08] Alg. 1
     RANDOM = "random"  # [M07] III-A
+
+
+def robot_model(path: Path | None) -> RobotModel:
+    """The robot model from ``--robot`` (or the defaults)."""
+    from imgnav.adapters.config_files import load_robot_profile
+    from imgnav.robot import RobotModel
+
+    return load_robot_profile(path) if path is not None else RobotModel()

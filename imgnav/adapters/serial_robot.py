@@ -1,4 +1,4 @@
-"""The serial driver: :class:`~imgnav.control.robot.Robot` over the robot line protocol and a camera.
+"""The serial driver: :class:`~imgnav.robot.Robot` over the robot line protocol and a camera.
 
 The only module that imports pyserial. The port is opened with ``serial.serial_for_url``, so a
 device path (``/dev/ttyUSB0``, the ``/dev/pts/N`` that ``imgnav sim serve`` prints) and a
@@ -7,7 +7,7 @@ pyserial URL (``socket://host:port``, ``rfc2217://...``) both work. The wire for
 :class:`~imgnav.adapters.camera_source.FrameStream`.
 
 The driver is thin on purpose: another robot base that speaks a different protocol is one new
-module next to this one implementing the same :class:`~imgnav.control.robot.Robot` methods.
+module next to this one implementing the same :class:`~imgnav.robot.Robot` methods.
 
 Safety: a background thread sends ``$HB`` every ``watchdog_s / 3``; a request whose reply does
 not come within its timeout is sent once more with the same sequence number (the robot answers

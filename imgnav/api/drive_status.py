@@ -1,6 +1,6 @@
 """What ``imgnav drive``'s live panel shows, and the robot wrapper that reports it.
 
-:class:`Watched` wraps any :class:`~imgnav.control.robot.Robot` and calls the status callback
+:class:`Watched` wraps any :class:`~imgnav.robot.Robot` and calls the status callback
 after every capture and motion. The wiring of each action sets what the robot does it *for*:
 ``phase`` ("stop 4", "waypoint 2 of 5 (node 7)") is shown before the last command, and ``nodes``
 and ``frontiers_left`` are set by exploration's ``on_stop`` hook.

@@ -19,7 +19,7 @@ from imgnav.adapters.mcap import open_session
 from imgnav.adapters.pose_table import read_pose_lines
 from imgnav.api.batch import Executor, Job, JobOutput, JobStatus
 from imgnav.api.batch_runner import JobRow, Progress, run_batch
-from imgnav.api.perception import HorizonOptions, OnFrame, SegmentOptions, group_stops, polar_items
+from imgnav.api.perception import HorizonOptions, OnFrame, SegmentOptions, session_stops
 from imgnav.errors import ExitCode, ImgnavError, InputError
 from imgnav.evaluation.masks import MaskScore, MaskSummary, score_mask, summarise_masks
 from imgnav.evaluation.ranges import match_frontiers, range_errors, restricted_to, visible_truth
@@ -226,13 +226,14 @@ def eval_horizons_session(session: Path, options: HorizonOptions, near_m: float 
     abs_err: list[np.ndarray] = []
     rel_err: list[np.ndarray] = []
     tp = n_pred = n_true = stops = 0
-    for stop in group_stops(polar_items([session], options, failures, on_frame)):
-        truths = [f.truth.ranges for f in stop.frames if f.truth is not None and f.truth.ranges is not None]
-        if len(truths) != len(stop.frames):
+    for stop in session_stops([session], options, failures, on_frame):
+        obs = stop.observation
+        truths = [f.truth.ranges for f in obs.floor_views if f.truth is not None and f.truth.ranges is not None]
+        if len(truths) != len(obs.floor_views):
             continue
-        visible = merge_polar([_visible_max(f, options) for f in stop.frames], params.horizon)
+        visible = merge_polar([_visible_max(f, options) for f in obs.floor_views], params.horizon)
         truth = visible_truth(merge_polar(truths, params.horizon), visible)
-        predicted = restricted_to(merge_polar(stop.plots, params.horizon), truth)
+        predicted = restricted_to(obs.polar, truth)
         errors = range_errors(predicted, truth, near_m)
         abs_err.append(errors.absolute_m)
         rel_err.append(errors.relative_near)

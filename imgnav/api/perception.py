@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -22,12 +22,12 @@ from imgnav.api.replay import RecordedRun, recorded_run
 from imgnav.errors import ExitCode, ImgnavError
 from imgnav.params import Params
 from imgnav.perception.floor import FloorMethod, FloorModel, FloorResult, segment_floor
-from imgnav.perception.frontier import Frontier, detect_frontiers
-from imgnav.perception.horizon import merge_polar, polar_from_mask
+from imgnav.perception.frontier import Frontier
 from imgnav.perception.overlay import overlay_floor
 from imgnav.perception.polar_plot import draw_polar
+from imgnav.perception.stop import Observation, RecordedLook, observe
 from imgnav.robot import RobotModel
-from imgnav.session import CameraCalibration, Frame, HeadAngles, PolarRange
+from imgnav.session import CameraCalibration, Frame, HeadAngles, PolarRange, Pose2D
 
 OnFrame = Callable[[str], None]  # called with each frame id as it is done
 
@@ -165,13 +165,12 @@ class HorizonReport:
     exit_code: ExitCode = ExitCode.OK
 
 
-@dataclass
-class _Stop:
+@dataclass(frozen=True, slots=True)
+class SessionStop:
+    """One stop of an input through the stop pipeline (:func:`imgnav.perception.stop.observe`)."""
+
     source: str
-    key: tuple[float, float, float] | None
-    frames: list[Frame] = field(default_factory=list)
-    plots: list[PolarRange] = field(default_factory=list)
-    masks: list[np.ndarray] = field(default_factory=list)
+    observation: Observation
 
 
 def _stop_key(frame: Frame) -> tuple[float, float, float] | None:
@@ -179,20 +178,17 @@ def _stop_key(frame: Frame) -> tuple[float, float, float] | None:
     return None if o is None else (round(o.x_m, 3), round(o.y_m, 3), round(o.yaw_rad, 3))
 
 
-def group_stops(items: Iterator[tuple[SourcedFrame, FloorResult, PolarRange]]) -> Iterator[_Stop]:
-    """Group consecutive floor views taken at one pose (same odometry) into stops."""
-    current: _Stop | None = None
-    for item, result, polar in items:
+def _grouped(items: Iterator[SourcedFrame]) -> Iterator[list[SourcedFrame]]:
+    """Consecutive floor views of one source taken at one pose (same odometry); a frame without odometry alone."""
+    group: list[SourcedFrame] = []
+    for item in items:
         key = _stop_key(item.frame)
-        if current is None or item.source != current.source or key is None or key != current.key:
-            if current is not None:
-                yield current
-            current = _Stop(item.source, key)
-        current.frames.append(item.frame)
-        current.plots.append(polar)
-        current.masks.append(result.mask)
-    if current is not None:
-        yield current
+        if group and (item.source != group[0].source or key is None or key != _stop_key(group[0].frame)):
+            yield group
+            group = []
+        group.append(item)
+    if group:
+        yield group
 
 
 @dataclass(frozen=True, slots=True)
@@ -204,30 +200,43 @@ class HorizonOptions:
     segment: SegmentOptions = field(default_factory=lambda: SegmentOptions(floor_views_only=True))
 
 
-def polar_items(inputs: list[Path], opts: HorizonOptions, failures: list[InputFailure],
-                 on_frame: OnFrame | None) -> Iterator[tuple[SourcedFrame, FloorResult, PolarRange]]:  # fmt: skip
-    models = _Models(opts.segment.independent)
+def session_stops(inputs: list[Path], opts: HorizonOptions, failures: list[InputFailure],
+                  on_frame: OnFrame | None) -> Iterator[SessionStop]:  # fmt: skip
+    """Each stop of the inputs (floor views grouped by odometry) through the stop pipeline, the floor model
+    carried from stop to stop within an input as the robot carries it (``independent``: none carried)."""
+    params = opts.segment.params
+    params = replace(params, floor=replace(params.floor, method=opts.segment.method))
+    model: FloorModel | None = None
+    previous: Observation | None = None
+    source = ""
     uncalibrated: set[str] = set()
-    for item in _frames(inputs, opts.segment, opts.calibration, failures):
-        frame = item.frame
-        calib = frame.calibration or opts.calibration
+    for group in _grouped(_frames(inputs, opts.segment, opts.calibration, failures)):
+        first = group[0]
+        calib = first.frame.calibration or opts.calibration
         if calib is None:
-            if item.source not in uncalibrated:
-                uncalibrated.add(item.source)
-                msg = f"{item.source}: no camera calibration; pass --calib with a camera_info or OpenCV YAML"
-                failures.append(InputFailure(item.source, msg))
+            if first.source not in uncalibrated:
+                uncalibrated.add(first.source)
+                msg = f"{first.source}: no camera calibration; pass --calib with a camera_info or OpenCV YAML"
+                failures.append(InputFailure(first.source, msg))
             continue
-        head = frame.head or HeadAngles(0.0, opts.robot.floor_tilt_rad)
+        if first.source != source or opts.segment.independent:
+            model, previous, source = None, None, first.source
+        level = HeadAngles(0.0, opts.robot.floor_tilt_rad)  # a photo without head angles: the robot's floor view
+        frames = [item.frame if item.frame.head is not None else replace(item.frame, head=level) for item in group]
+        pans = tuple(f.head.pan_rad if f.head is not None else 0.0 for f in frames)
+        odom = first.frame.odom
         try:
-            result = models.segment(item, opts.segment)
-            polar = polar_from_mask(result.mask, calib, head, opts.robot.camera_height_m, opts.segment.params.horizon)
+            obs, model = observe(RecordedLook(frames, by_angles=False), odom or Pose2D(0.0, 0.0, 0.0), calib, model,
+                                 params, opts.robot, previous if odom is not None else None, (), pans, panorama=False)
         except ImgnavError as err:
-            where = f"{item.source} [{frame.frame_id}]"
+            where = f"{first.source} [{first.frame.frame_id}]"
             failures.append(InputFailure(where, f"{where}: {err}"))
             continue
+        previous = obs
         if on_frame is not None:
-            on_frame(frame.frame_id)
-        yield item, result, polar
+            for frame in frames:
+                on_frame(frame.frame_id)
+        yield SessionStop(first.source, obs)
 
 
 def horizons_inputs(inputs: list[Path], output: Path, options: HorizonOptions | None = None,
@@ -246,13 +255,9 @@ def horizons_inputs(inputs: list[Path], output: Path, options: HorizonOptions | 
                 plain.append(path)
                 continue
             for replayed in run.stops:  # an exploration's recording: the stops its robot made
-                obs = replayed.observation
-                stop = _Stop(str(path), None, list(obs.floor_views), list(obs.plots), list(obs.masks))
-                stops.append(_horizon(output, len(stops), stop, obs.polar, obs.frontiers, writer))
-        for stop in group_stops(polar_items(plain, opts, failures, on_frame)):
-            polar = merge_polar(stop.plots, opts.segment.params.horizon)
-            frontiers = tuple(detect_frontiers(polar, opts.segment.params.frontier, 0.0))
-            stops.append(_horizon(output, len(stops), stop, polar, frontiers, writer))
+                stops.append(_horizon(output, len(stops), SessionStop(str(path), replayed.observation), writer))
+        for stop in session_stops(plain, opts, failures, on_frame):
+            stops.append(_horizon(output, len(stops), stop, writer))
     finally:
         if writer is not None:
             writer.close()
@@ -268,18 +273,20 @@ def _recorded(path: Path, failures: list[InputFailure]) -> RecordedRun | None:
         return None
 
 
-def _horizon(output: Path, index: int, stop: _Stop, polar: PolarRange, frontiers: tuple[Frontier, ...],
-             writer: SessionWriter | None) -> StopHorizon:  # fmt: skip
-    picture = write_image(Path(output) / "polar" / f"{index:04d}.png", draw_polar(polar, list(frontiers)))
+def _horizon(output: Path, index: int, stop: SessionStop, writer: SessionWriter | None) -> StopHorizon:
+    obs = stop.observation
+    picture = write_image(Path(output) / "polar" / f"{index:04d}.png", draw_polar(obs.polar, list(obs.frontiers)))
     if writer is not None:
-        _write_stop(writer, stop, polar, frontiers)
-    return StopHorizon(index, stop.source, tuple(f.frame_id for f in stop.frames), polar, frontiers, picture)
+        _write_stop(writer, obs)
+    return StopHorizon(index, stop.source, tuple(f.frame_id for f in obs.floor_views), obs.polar, obs.frontiers,
+                       picture)  # fmt: skip
 
 
-def _write_stop(writer: SessionWriter, stop: _Stop, polar: PolarRange, frontiers: tuple[Frontier, ...]) -> None:
-    for frame, mask in zip(stop.frames, stop.masks, strict=True):
+def _write_stop(writer: SessionWriter, obs: Observation) -> None:
+    polar, frontiers = obs.polar, obs.frontiers
+    for frame, mask in zip(obs.floor_views, obs.masks, strict=True):
         writer.write_frame(frame)
         writer.write_floor_mask(frame.stamp_ns, mask)
-    t = stop.frames[-1].stamp_ns
+    t = obs.floor_views[-1].stamp_ns
     writer.write_polar(t, polar)
     writer.write_frontiers(t, [(f.bearing_rad, f.distance_m) for f in frontiers])

@@ -4,19 +4,18 @@ from __future__ import annotations
 
 import heapq
 import math
-from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
 
-from imgnav.adapters.frame_sources import InputFailure, SourcedFrame
+from imgnav.adapters.frame_sources import InputFailure
 from imgnav.adapters.image_files import IMAGE_SUFFIXES, read_image
 from imgnav.adapters.mcap import McapSession, open_session
 from imgnav.adapters.world_files import load_world
 from imgnav.api.evaluate import eval_horizons_session
-from imgnav.api.perception import HorizonOptions, SegmentOptions, group_stops, polar_items
+from imgnav.api.perception import HorizonOptions, SegmentOptions, session_stops
 from imgnav.api.report_model import (
     EvenSample,
     OnStep,
@@ -31,12 +30,12 @@ from imgnav.api.report_model import (
 from imgnav.errors import ImgnavError
 from imgnav.evaluation.masks import MaskScore, score_mask, summarise_masks
 from imgnav.evaluation.ranges import range_errors, restricted_to
-from imgnav.perception.floor import FloorResult
-from imgnav.perception.frontier import Frontier, detect_frontiers
+from imgnav.perception.frontier import Frontier
 from imgnav.perception.horizon import merge_polar
 from imgnav.perception.overlay import overlay_floor
 from imgnav.perception.polar_plot import draw_polar
-from imgnav.session import Frame, PolarRange, SessionInfo
+from imgnav.perception.stop import Observation
+from imgnav.session import Frame, SessionInfo
 from imgnav.session.calibration import CameraCalibration
 from imgnav.sim.topdown import MapLayers, draw_map
 
@@ -118,11 +117,9 @@ def _worst_overlay(frame: Frame, mask: NDArray[np.bool_], truth: NDArray[np.bool
                    f"{frame.frame_id}: IoU {score.iou:.2f} (yellow: true floor boundary)")  # fmt: skip
 
 
-def _tap(items: Iterator[tuple[SourcedFrame, FloorResult, PolarRange]], state: _RunPass, stem: str
-         ) -> Iterator[tuple[SourcedFrame, FloorResult, PolarRange]]:  # fmt: skip
-    """Score and picture each floor view as it passes on to the stop grouping."""
-    for item, result, polar in items:
-        frame = item.frame
+def _tap(obs: Observation, state: _RunPass, stem: str) -> None:
+    """Score and picture each floor view of a stop."""
+    for frame, result in zip(obs.floor_views, obs.results, strict=True):
         state.calibration = state.calibration or frame.calibration
         state.blocked += result.blocked
         if state.overlays.wants():
@@ -137,7 +134,6 @@ def _tap(items: Iterator[tuple[SourcedFrame, FloorResult, PolarRange]], state: _
             state.scores.append(score)
             if state.worst_frames.admits(1.0 - score.iou):
                 state.worst_frames.add(1.0 - score.iou, _worst_overlay(frame, result.mask, truth, score, stem))
-        yield item, result, polar
 
 
 def _frontier_text(frontiers: tuple[Frontier, ...]) -> str:
@@ -150,19 +146,21 @@ def _run_pass(path: Path, opts: ReportOptions, failures: list[InputFailure]) -> 
     state = _RunPass(EvenSample(opts.overlays), EvenSample(opts.polar_plots), _Worst(opts.worst), _Worst(opts.worst))
     options = HorizonOptions(segment=SegmentOptions(params=params, floor_views_only=True))
     stem = safe_name(path.stem)
-    for stop in group_stops(_tap(polar_items([path], options, failures, None), state, stem)):
-        polar = merge_polar(stop.plots, params.horizon)
-        frontiers = tuple(detect_frontiers(polar, params.frontier, 0.0))
+    for stop in session_stops([path], options, failures, None):
+        obs = stop.observation
+        _tap(obs, state, stem)
+        polar, frontiers = obs.polar, obs.frontiers
         state.stops += 1
         state.frontiers += len(frontiers)
         index = state.stops - 1
         if state.polars.wants():
-            caption = f"stop {index:04d} ({', '.join(f.frame_id for f in stop.frames)}): {_frontier_text(frontiers)}"
+            ids = ", ".join(f.frame_id for f in obs.floor_views)
+            caption = f"stop {index:04d} ({ids}): {_frontier_text(frontiers)}"
             state.polars.add(Picture(f"{stem}-polar-{index:04d}", draw_polar(polar, frontiers), caption))
         else:
             state.polars.add(None)
-        truths = [f.truth.ranges for f in stop.frames if f.truth is not None and f.truth.ranges is not None]
-        if truths and len(truths) == len(stop.frames):
+        truths = [f.truth.ranges for f in obs.floor_views if f.truth is not None and f.truth.ranges is not None]
+        if truths and len(truths) == len(obs.floor_views):
             truth = merge_polar(truths, params.horizon)
             errors = range_errors(restricted_to(polar, truth), truth).absolute_m
             error = float(np.median(errors)) if errors.size else 0.0

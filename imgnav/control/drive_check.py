@@ -55,7 +55,7 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, body: Ro
                 creep_m: float, unknown: bool = False, back_turn_rad: float | None = None) -> CheckResult:  # fmt: skip
     """Look along the heading, creep ``creep_m``, look again: how far the rest of a ``distance_m`` drive is free.
 
-    The looks are a floor view (``capture.floor_tilt_rad``) and, with ``explore.check_near_tilt_rad``,
+    The looks are a floor view (the robot model's ``floor_tilt_rad``) and, with ``explore.check_near_tilt_rad``,
     a steeper one (on a step into the unknown; on a route's leg too with
     ``explore.check_near_on_routes``, since the odometry's drift may bring the leg's line that near a
     corner): the floor view's nearest floor lies about 0.34 m ahead, inside which a bookcase's corner

@@ -15,6 +15,7 @@ Both policies run the same loop: at every stop capture the floor views and the p
 
 from __future__ import annotations
 
+import logging
 import math
 from collections.abc import Callable, Sequence
 
@@ -46,6 +47,7 @@ from imgnav.params import Params
 from imgnav.robot import Robot, RobotModel
 from imgnav.session import Pose2D
 
+log = logging.getLogger(__name__)
 OnStop = Callable[[ExploreStop, int], None]  # each stop as it is made, with the frontiers still open
 MAX_BLOCKED = 3  # a frontier the robot was blocked towards from this many nodes is given up
 MAX_LEG_FAILURES = 2  # a driven leg a route failed on this many times is planned over only when nothing else
@@ -63,14 +65,17 @@ def _try_frontier(run: ExploreRun, here: ExploreStop, frontier: TrackedFrontier)
     dist = math.hypot(frontier.target_xy[0] - obs.odom.x_m, frontier.target_xy[1] - obs.odom.y_m)
     step = min(run.params.capture.stop_spacing_m, dist, run.allowed_m(obs, bearing))
     if step < run.params.explore.min_move_m:
+        log.debug("node %d: frontier at %+.0f deg blocked (%.2f m free)", here.node, math.degrees(bearing), step)
         frontier.blocked_at.add(here.node)
         frontier.open = len(frontier.blocked_at) < MAX_BLOCKED
         return None
     frontier.open = False  # [S08] Alg. 1 line 14: the destination leaves the list
+    log.debug("node %d: drive %.2f m at the frontier at %+.0f deg", here.node, step, math.degrees(bearing))
     e = run.params.explore
     at_stop, creep = run.robot.odometry(), min(e.check_creep_m, step / 2.0)
     early = run.check_before_turn(step, creep, bearing) if e.check_drive and not e.look_ahead else None
     if early is not None and early.free_m < min(e.min_move_m, step - early.crept_m - 1e-3):
+        log.debug("node %d: the check before the turn sees the way blocked (%.2f m free)", here.node, early.free_m)
         run.move(run.ahead_of(at_stop))  # blocked, not turned: the next frontier's check may back before its turn too
         frontier.blocked_at.add(here.node)
         frontier.open = len(frontier.blocked_at) < MAX_BLOCKED
@@ -84,6 +89,7 @@ def _try_frontier(run: ExploreRun, here: ExploreStop, frontier: TrackedFrontier)
         seen = early if early is not None else run.check(step, creep)
         rest, step = step - seen.crept_m, seen.free_m
         if step < min(e.min_move_m, rest - 1e-3):  # an obstacle the colours missed: back to the stop, blocked
+            log.debug("node %d: the drive check sees an obstacle (%.2f m free): back to the stop", here.node, step)
             run.move(run.ahead_of(at_stop))
             frontier.blocked_at.add(here.node)
             frontier.open = len(frontier.blocked_at) < MAX_BLOCKED
@@ -98,6 +104,7 @@ def _backtrack(run: ExploreRun, here: ExploreStop, follower: RouteFollower) -> E
     if not targets:
         return None
     route = _plan(run, here.node, targets)
+    log.debug("node %d: backtrack %s", here.node, "over no route" if route is None else f"along {route.nodes}")
     if route is None:  # no node an open frontier leads from is reachable over driven legs
         if (moved := _straight_at_nearest(run, here)) is not None:
             return moved
@@ -119,6 +126,7 @@ def _backtrack(run: ExploreRun, here: ExploreStop, follower: RouteFollower) -> E
             a, b = outcome.failed_leg
             key = (min(a, b), max(a, b))
             run.leg_failures[key] = run.leg_failures.get(key, 0) + 1
+        log.debug("route %s broken off (leg %s)", route.nodes, outcome.failed_leg)
         return _stop_where_broken_off(run, route.nodes)
     if run.params.explore.anchor_arrivals:
         _anchor_at(run, route.target, outcome.heading_drift_rad)
@@ -262,13 +270,16 @@ def explore(robot: Robot, params: Params | None = None, policy: ExplorePolicy = 
         if on_stop is not None:
             on_stop(here, sum(f.open for f in run.book.frontiers))
         if (reason := run.limit()) is not None:
+            log.info("exploration ends: %s after %d stops", reason, len(run.stops))
             return run.result(reason, chosen)
         if chosen is ExplorePolicy.FRONTIER:
             here = _frontier_step(run, here, follower)
         else:
             here = _random_step(run, here, draws)
     robot.stop()
-    return run.result(ExploreEnd.NO_ROUTE if run.stuck else ExploreEnd.EXPLORED, chosen)
+    end = ExploreEnd.NO_ROUTE if run.stuck else ExploreEnd.EXPLORED
+    log.info("exploration ends: %s after %d stops", end, len(run.stops))
+    return run.result(end, chosen)
 
 
 __all__ = ["FOLLOWERS", "ExploreEnd", "ExplorePolicy", "ExploreResult", "ExploreStop", "OnStop", "RouteFollower",

@@ -7,6 +7,7 @@ The policies' decisions live in :mod:`imgnav.control.explore`; this module is wh
 from __future__ import annotations
 
 import dataclasses
+import logging
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -53,6 +54,8 @@ class ExploreEnd(StrEnum):
     MAX_STOPS = "max_stops"
     MAX_DISTANCE = "max_distance"
 
+
+log = logging.getLogger(__name__)
 
 class Journal(Protocol):
     """Where an exploration logs what it decided (a recording's ``/imgnav/stop`` and ``/imgnav/anchor``)."""
@@ -143,6 +146,9 @@ class ExploreRun:
                                                    obs.odom.y_m - previous.odom.y_m) >= SAME_PLACE_M  # fmt: skip
         self.places += int(new_place)
         record = ExploreStop(node, obs, self.travelled_m, opened, tuple(self.looks))
+        o = obs.odom
+        log.info("stop %d at (%.2f, %.2f, %+.0f deg): %d frontiers, %d new%s", node, o.x_m, o.y_m,
+                 math.degrees(o.yaw_rad), len(obs.frontiers), opened, ", a new floor learnt" if obs.new_floor else "")
         if self.journal is not None:
             self.journal.stopped(StopRecord(node, _ids(taken.floor_views), _ids(taken.panorama), _ids(checks),
                                             taken.odom, linked_from, same_place, change))  # fmt: skip

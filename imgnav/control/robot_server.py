@@ -1,6 +1,6 @@
 """The robot side of the line protocol as a pure state machine: decoded commands in, replies out.
 
-:class:`RobotServer` wraps any :class:`~imgnav.control.robot.Robot` (the simulator in
+:class:`RobotServer` wraps any :class:`~imgnav.robot.Robot` (the simulator in
 ``imgnav sim serve``; firmware would implement the same rules). It does no I/O and reads no
 clock: time enters as ``now_s`` (seconds, any monotonic origin) on every call, so tests drive it
 with a fake clock.

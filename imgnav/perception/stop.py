@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 
 from imgnav.errors import InputError
 from imgnav.params import Params
-from imgnav.perception.floor import FloorModel, segment_floor
+from imgnav.perception.floor import FloorModel, FloorResult, segment_floor
 from imgnav.perception.floor_model import learn_floor_region
 from imgnav.perception.frontier import Frontier, detect_frontiers
 from imgnav.perception.horizon import merge_polar, polar_from_mask
@@ -49,6 +49,7 @@ class Observation:
         new_floor: the stop learned a floor of a new material from motion parallax.
         masks: each floor view's floor mask, in ``floor_views`` order.
         plots: each floor view's polar plot (robot frame), in ``floor_views`` order.
+        results: each floor view's segmentation (confidence, blocked ahead), in ``floor_views`` order.
     """
 
     odom: Pose2D
@@ -59,6 +60,7 @@ class Observation:
     new_floor: bool = False
     masks: tuple[NDArray[np.bool_], ...] = ()
     plots: tuple[PolarRange, ...] = ()
+    results: tuple[FloorResult, ...] = ()
 
 
 def first_pans(body: RobotModel, first: bool) -> tuple[float, ...]:
@@ -95,27 +97,28 @@ def observe(look: Look, odom: Pose2D, calibration: CameraCalibration, model: Flo
     if not floor_views:
         msg = f"no floor view at the robot model's floor tilt ({math.degrees(tilt):.1f} deg) among the stop's frames"
         raise InputError(msg)
-    masks, model = _segment(floor_views, model, params)
+    results, model = _segment(floor_views, model, params)
     learned = False
-    evidence = (_evidence(floor_views, masks, previous, checks, odom, params, body, calibration)
+    evidence = (_evidence(floor_views, [r.mask for r in results], previous, checks, odom, params, body, calibration)
                 if previous is not None and params.parallax.learn_new_floor else [])  # fmt: skip
     if model is not None and model.frames > 0 and any(evidence):
-        taught = _learn_new_floor(floor_views, masks, evidence, model, params)
+        taught = _learn_new_floor(floor_views, [r.mask for r in results], evidence, model, params)
         if taught is not None:  # a new floor: look all round (its extent is unknown), segment again
             more = tuple(pan for pan in body.first_stop_pans_rad if min(abs(pan - p) for p in pans) > 0.2)
             extra, more = _looked(look, more, tilt)
             floor_views, pans = floor_views + extra, (*pans, *more)
-            masks, model = _segment(floor_views, taught, params)
+            results, model = _segment(floor_views, taught, params)
             learned = True
+    masks = tuple(r.mask for r in results)
     plots = tuple(
-        polar_from_mask(mask, frame.calibration or calibration, HeadAngles(pan, tilt), body.camera_height_m,
-                        params.horizon)
+        polar_from_mask(mask, frame.calibration or calibration, frame.head or HeadAngles(pan, tilt),
+                        body.camera_height_m, params.horizon)
         for frame, mask, pan in zip(floor_views, masks, pans, strict=True)
     )  # fmt: skip
     polar = merge_polar(list(plots), params.horizon)
     frontiers = tuple(detect_frontiers(polar, params.frontier, 0.0, params.explore.open_view_frontiers))
     views = _looked(look, body.panorama_pans_rad, 0.0)[0] if panorama else ()
-    return Observation(odom, polar, frontiers, floor_views, views, learned, tuple(masks), plots), model
+    return Observation(odom, polar, frontiers, floor_views, views, learned, masks, plots, tuple(results)), model
 
 
 def _looked(look: Look, pans: Sequence[float], tilt: float) -> tuple[tuple[Frame, ...], tuple[float, ...]]:
@@ -128,19 +131,18 @@ _SURE = 0.5  # a view segmented with less confidence (its seed's agreement with 
 
 
 def _segment(frames: Sequence[Frame], model: FloorModel | None,
-             params: Params) -> tuple[list[NDArray[np.bool_]], FloorModel | None]:  # fmt: skip
+             params: Params) -> tuple[list[FloorResult], FloorModel | None]:  # fmt: skip
     """Segment the views in turn, carrying the model; a view it found little floor in, again with the model all
     the stop's views adapted (the first view of a stop after a change of floor meets the model of the last)."""
-    masks, sure = [], []
+    results = []
     for frame in frames:
         result = segment_floor(frame.image, model, params.floor)
         model = result.model
-        masks.append(result.mask)
-        sure.append(result.confidence >= _SURE)
+        results.append(result)
     for i, frame in enumerate(frames):
-        if not sure[i] and model is not None and model.frames > 0:
-            masks[i] = segment_floor(frame.image, model, params.floor).mask
-    return masks, model
+        if results[i].confidence < _SURE and model is not None and model.frames > 0:
+            results[i] = replace(results[i], mask=segment_floor(frame.image, model, params.floor).mask)
+    return results, model
 
 
 def _evidence(frames: Sequence[Frame], masks: Sequence[NDArray[np.bool_]], previous: Observation,
@@ -181,15 +183,20 @@ def _learn_new_floor(frames: Sequence[Frame], masks: Sequence[NDArray[np.bool_]]
 class RecordedLook:
     """A :data:`Look` over a recording's frames of one stop: the frame at the pan and tilt asked for.
 
-    Frames are served in the order they were recorded, each once: the live run looked in the order
-    :func:`observe` asks, so the replay gets the frames the robot got.
+    Each frame is served once: the live run looked in the order :func:`observe` asks, so the replay
+    gets the frames the robot got. With ``by_angles`` False the frames are served in their order
+    whatever is asked (a stop grouped from a recording without a stop log, its pans given to
+    :func:`observe`).
     """
 
-    def __init__(self, frames: Sequence[Frame], tolerance_rad: float = 1e-4) -> None:
+    def __init__(self, frames: Sequence[Frame], tolerance_rad: float = 1e-4, by_angles: bool = True) -> None:
         self._frames = list(frames)
         self._tolerance = tolerance_rad
+        self._by_angles = by_angles
 
     def __call__(self, pan_rad: float, tilt_rad: float) -> Frame | None:
+        if not self._by_angles:
+            return self._frames.pop(0) if self._frames else None
         for i, frame in enumerate(self._frames):
             head = frame.head
             if head is not None and abs(head.pan_rad - pan_rad) < self._tolerance \

@@ -34,7 +34,9 @@ def test_eval_explore_run_gives_the_coverage_the_simulated_run_reported(recorded
     assert abs(run["coverage_reachable"] - report["coverage_reachable"]) <= 1e-9
     assert report["coverage"] < report["coverage_reachable"] <= 1.0
     assert run["travelled_m"] == pytest.approx(report["travelled_m"], abs=0.05)
-    assert (run["stops"], run["nodes"], run["edges"], run["floor_views"]) == (3, 3, None, 7 + 3 + 3 + 2 * 4)
+    # the stop log replays to the live run's map: its stops, nodes and edges
+    assert (run["stops"], run["nodes"], run["edges"]) == (report["stops"], report["nodes"], report["edges"]) == (3, 3, 2)
+    assert run["floor_views"] == 7 + 3 + 3 + 2 * 4
     assert run["collisions"] == report["collisions"] == 0
     assert (run["policy"], run["recorded_world"]) == ("frontier", "lab")
 
