@@ -1,5 +1,6 @@
 """The state one exploration carries ([S08] Alg. 1, [M07] III-A): the map, the open list, the floor model,
-the drives and their checks, the bookkeeping; and the run's records (:class:`ExploreStop`, :class:`ExploreResult`).
+the drives and their checks, the bookkeeping. The run's records (:class:`ExploreStop`, :class:`ExploreResult`,
+the :class:`Journal` it logs to) live in :mod:`imgnav.control.explore_records`.
 
 The policies' decisions live in :mod:`imgnav.control.explore`; this module is what they act through.
 """
@@ -9,10 +10,6 @@ from __future__ import annotations
 import dataclasses
 import logging
 import math
-from collections.abc import Sequence
-from dataclasses import dataclass
-from enum import StrEnum
-from typing import Protocol
 
 from imgnav.control.anchor import AnchoredRobot, moved
 from imgnav.control.drive_check import CheckResult, check_drive, check_drive_before_turn, colour_free_m
@@ -24,6 +21,14 @@ from imgnav.control.explore_frontier import (
     near_range_m,
     seen_range_m,
 )
+from imgnav.control.explore_records import (
+    ExploreEnd,
+    ExplorePolicy,
+    ExploreResult,
+    ExploreStop,
+    Journal,
+    frame_ids,
+)
 from imgnav.control.servo_geometry import compose, wrap
 from imgnav.graph.build import SequenceBuilder, Stop
 from imgnav.graph.model import EdgeKind, MapGraph, PoseSource
@@ -34,64 +39,11 @@ from imgnav.robot import RobotModel
 from imgnav.session import Frame, HeadAngles, Pose2D
 from imgnav.session.journal import IDENTITY, StopRecord
 
-
-class ExplorePolicy(StrEnum):
-    """How the next motion is chosen."""
-
-    FRONTIER = "frontier"  # [S08] Alg. 1
-    RANDOM = "random"  # [M07] III-A
-
 SAME_PLACE_M = 0.10  # a stop this near a place is made there: a route broken off this near a node's place is a
 # revisit (explore._stop_where_broken_off), a stop this near the one before is at no new place (ExploreRun.obstacles)
 _STILL_RAD = math.radians(2.0)  # a robot turned less than this since its last move still faces as it drove
 
-
-class ExploreEnd(StrEnum):
-    """Why a run ended."""
-
-    EXPLORED = "explored"  # no open frontier anywhere
-    NO_ROUTE = "no_route"  # frontiers were open, but no driven leg led to them any more (given up)
-    MAX_STOPS = "max_stops"
-    MAX_DISTANCE = "max_distance"
-
-
 log = logging.getLogger(__name__)
-
-class Journal(Protocol):
-    """Where an exploration logs what it decided (a recording's ``/imgnav/stop`` and ``/imgnav/anchor``)."""
-
-    def anchored(self, map_from_odom: Pose2D) -> None:
-        """The odometry was re-anchored: map pose = ``map_from_odom`` * odometry from now on."""
-
-    def stopped(self, record: StopRecord) -> None:
-        """A stop was made (its views, the checks it used, how it was linked)."""
-
-
-def _ids(frames: Sequence[Frame]) -> tuple[str, ...]:
-    return tuple(f.frame_id for f in frames)
-
-
-@dataclass(frozen=True, slots=True)
-class ExploreStop:
-    """One stop of the run: its node and what it saw, with the distance driven so far."""
-
-    node: int
-    observation: Observation
-    travelled_m: float
-    opened: int  # frontiers it opened (0 for the random walk)
-    looks: tuple[Frame, ...] = ()  # drive checks' floor views taken since the stop before (imgnav.control.drive_check)
-
-
-@dataclass(frozen=True, slots=True)
-class ExploreResult:
-    """A finished exploration: the map and how it went."""
-
-    graph: MapGraph
-    stops: tuple[ExploreStop, ...]
-    travelled_m: float
-    collisions: int
-    reason: ExploreEnd
-    policy: ExplorePolicy
 
 
 class ExploreRun:
@@ -150,8 +102,8 @@ class ExploreRun:
         log.info("stop %d at (%.2f, %.2f, %+.0f deg): %d frontiers, %d new%s", node, o.x_m, o.y_m,
                  math.degrees(o.yaw_rad), len(obs.frontiers), opened, ", a new floor learnt" if obs.new_floor else "")
         if self.journal is not None:
-            self.journal.stopped(StopRecord(node, _ids(taken.floor_views), _ids(taken.panorama), _ids(checks),
-                                            taken.odom, linked_from, same_place, change))  # fmt: skip
+            views = (frame_ids(taken.floor_views), frame_ids(taken.panorama), frame_ids(checks))
+            self.journal.stopped(StopRecord(node, *views, taken.odom, linked_from, same_place, change))
         self.looks.clear()
         self.stops.append(record)
         return record
@@ -319,4 +271,4 @@ class ExploreRun:
         return ExploreResult(self.graph, tuple(self.stops), self.travelled_m, self.collisions, reason, policy)
 
 
-__all__ = ["SAME_PLACE_M", "ExploreEnd", "ExplorePolicy", "ExploreResult", "ExploreRun", "ExploreStop"]
+__all__ = ["SAME_PLACE_M", "ExploreEnd", "ExplorePolicy", "ExploreResult", "ExploreRun", "ExploreStop", "Journal"]
