@@ -23,6 +23,7 @@ import numpy as np
 
 from imgnav.control.anchor import AnchoredRobot
 from imgnav.control.explore_frontier import TrackedFrontier
+from imgnav.control.explore_policy import Backtrack, Blocked, DriveTo, FreeM, block, decide, step_at
 from imgnav.control.explore_route import (
     FOLLOWERS,
     RouteFollower,
@@ -49,26 +50,32 @@ from imgnav.session import Pose2D
 
 log = logging.getLogger(__name__)
 OnStop = Callable[[ExploreStop, int], None]  # each stop as it is made, with the frontiers still open
-MAX_BLOCKED = 3  # a frontier the robot was blocked towards from this many nodes is given up
 MAX_LEG_FAILURES = 2  # a driven leg a route failed on this many times is planned over only when nothing else
 # leads where the robot must go (a corridor's chain of legs has no way round), and never after twice as many
 
 
-def _try_frontier(run: ExploreRun, here: ExploreStop, frontier: TrackedFrontier) -> ExploreStop | None:
-    """Turn towards ``frontier`` and drive one step at it; the new stop, or None when blocked.
+def _free(run: ExploreRun, here: ExploreStop) -> FreeM:
+    """How far the robot may drive from ``here`` along a bearing: the policy's view of the run."""
+    return lambda bearing: run.allowed_m(here.observation, bearing)
 
-    A blocked frontier stays open for other nodes that see the way to it free (at most
-    ``MAX_BLOCKED`` nodes are tried); one driven at leaves the list ([S08] Alg. 1 line 14).
-    """
-    obs = here.observation
-    bearing = run.book.bearing_to(obs.odom, frontier)
-    dist = math.hypot(frontier.target_xy[0] - obs.odom.x_m, frontier.target_xy[1] - obs.odom.y_m)
-    step = min(run.params.capture.stop_spacing_m, dist, run.allowed_m(obs, bearing))
-    if step < run.params.explore.min_move_m:
-        log.debug("node %d: frontier at %+.0f deg blocked (%.2f m free)", here.node, math.degrees(bearing), step)
-        frontier.blocked_at.add(here.node)
-        frontier.open = len(frontier.blocked_at) < MAX_BLOCKED
+
+def _try_frontier(run: ExploreRun, here: ExploreStop, frontier: TrackedFrontier) -> ExploreStop | None:
+    """One step at ``frontier`` (:func:`step_at`), driven with its guards (:func:`_drive_at`); None when blocked."""
+    p = run.params
+    intent = step_at(run.book, frontier, here.observation.odom, _free(run, here), p.capture.stop_spacing_m,
+                     p.explore.min_move_m)  # fmt: skip
+    if isinstance(intent, Blocked):
+        log.debug("node %d: frontier blocked (%.2f m free)", here.node, intent.free_m)
+        block(frontier, here.node)
         return None
+    return _drive_at(run, here, intent)
+
+
+def _drive_at(run: ExploreRun, here: ExploreStop, intent: DriveTo) -> ExploreStop | None:
+    """Turn to the frontier and drive the step, guarded by the drive checks; the new stop, or None when a check
+    finds the way blocked (the frontier then stays open for other nodes, :func:`block`). One driven at leaves
+    the list ([S08] Alg. 1 line 14)."""
+    frontier, bearing, step = intent.frontier, intent.bearing_rad, intent.step_m
     frontier.open = False  # [S08] Alg. 1 line 14: the destination leaves the list
     log.debug("node %d: drive %.2f m at the frontier at %+.0f deg", here.node, step, math.degrees(bearing))
     e = run.params.explore
@@ -77,8 +84,7 @@ def _try_frontier(run: ExploreRun, here: ExploreStop, frontier: TrackedFrontier)
     if early is not None and early.free_m < min(e.min_move_m, step - early.crept_m - 1e-3):
         log.debug("node %d: the check before the turn sees the way blocked (%.2f m free)", here.node, early.free_m)
         run.move(run.ahead_of(at_stop))  # blocked, not turned: the next frontier's check may back before its turn too
-        frontier.blocked_at.add(here.node)
-        frontier.open = len(frontier.blocked_at) < MAX_BLOCKED
+        block(frontier, here.node)
         return None
     run.robot.turn(bearing)
     if e.look_ahead:
@@ -91,19 +97,17 @@ def _try_frontier(run: ExploreRun, here: ExploreStop, frontier: TrackedFrontier)
         if step < min(e.min_move_m, rest - 1e-3):  # an obstacle the colours missed: back to the stop, blocked
             log.debug("node %d: the drive check sees an obstacle (%.2f m free): back to the stop", here.node, step)
             run.move(run.ahead_of(at_stop))
-            frontier.blocked_at.add(here.node)
-            frontier.open = len(frontier.blocked_at) < MAX_BLOCKED
+            block(frontier, here.node)
             return None
     run.move(step)
     return run.stop(here.node)
 
 
-def _backtrack(run: ExploreRun, here: ExploreStop, follower: RouteFollower) -> ExploreStop | None:
-    """Plan to the nearest node with open frontiers and go there; the stop made on arrival, or None."""
-    targets = [n for n in run.book.open_nodes() if n != here.node]
-    if not targets:
-        return None
-    route = _plan(run, here.node, targets)
+def _backtrack(run: ExploreRun, here: ExploreStop, follower: RouteFollower, targets: tuple[int, ...]
+               ) -> ExploreStop | None:  # fmt: skip
+    """Plan to the nearest of ``targets`` (nodes with open frontiers) and go there; the stop made on arrival,
+    or None."""
+    route = _plan(run, here.node, list(targets))
     log.debug("node %d: backtrack %s", here.node, "over no route" if route is None else f"along {route.nodes}")
     if route is None:  # no node an open frontier leads from is reachable over driven legs
         if (moved := _straight_at_nearest(run, here)) is not None:
@@ -208,13 +212,18 @@ def _distance_to(run: ExploreRun, node: int) -> float:
 
 
 def _frontier_step(run: ExploreRun, here: ExploreStop, follower: RouteFollower) -> ExploreStop | None:
-    """One decision of [S08] Alg. 1: the next stop, or None when nothing is left to explore."""
-    while candidates := run.book.open_at(here.node):
-        candidates.sort(key=lambda f: abs(run.book.bearing_to(here.observation.odom, f)))
-        moved = _try_frontier(run, here, candidates[0])
-        if moved is not None:
-            return moved
-    return _backtrack(run, here, follower)
+    """One decision of [S08] Alg. 1 (:func:`decide`) acted on: the next stop, or None when nothing is left."""
+    p = run.params
+    while True:
+        intent = decide(run.book, here.node, here.observation.odom, _free(run, here), p.capture.stop_spacing_m,
+                        p.explore.min_move_m)  # fmt: skip
+        if isinstance(intent, DriveTo):
+            if (moved := _drive_at(run, here, intent)) is not None:
+                return moved
+            continue  # a guard found the way blocked: decide again
+        if isinstance(intent, Backtrack):
+            return _backtrack(run, here, follower, intent.targets)
+        return None
 
 
 def _random_step(run: ExploreRun, here: ExploreStop, rng: np.random.Generator) -> ExploreStop:
