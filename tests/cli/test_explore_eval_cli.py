@@ -35,7 +35,8 @@ def test_eval_explore_run_gives_the_coverage_the_simulated_run_reported(recorded
     assert report["coverage"] < report["coverage_reachable"] <= 1.0
     assert run["travelled_m"] == pytest.approx(report["travelled_m"], abs=0.05)
     # the stop log replays to the live run's map: its stops, nodes and edges
-    assert (run["stops"], run["nodes"], run["edges"]) == (report["stops"], report["nodes"], report["edges"]) == (3, 3, 2)
+    live = (report["stops"], report["nodes"], report["edges"])
+    assert (run["stops"], run["nodes"], run["edges"]) == live == (3, 3, 2)
     assert run["floor_views"] == 7 + 3 + 3 + 2 * 4
     assert run["collisions"] == report["collisions"] == 0
     assert (run["policy"], run["recorded_world"]) == ("frontier", "lab")
