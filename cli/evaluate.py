@@ -13,7 +13,7 @@ from imgnav.errors import ConfigError, ExitCode
 from imgnav.params import FloorMethod
 
 from .batch import counts_line, finish_batch, print_batch_summary
-from .options import Jobs, JsonFlag, ParamsFile
+from .options import Jobs, JsonFlag, ParamsFile, RobotFile, robot_model
 from .perception import _params
 from .progress import frame_counter, progress_bar
 from .render import out, print_json, print_problem
@@ -265,12 +265,13 @@ def home_command(
     seed: Annotated[int, typer.Option("--seed", help="Seed of the starts (and of the map's run).")] = 0,
     map_file: Annotated[Path | None, typer.Option("--map", help="A map (default: record and build one).")] = None,
     params: ParamsFile = None,
+    robot: RobotFile = None,
     json: JsonFlag = False,
 ) -> None:
     """Homing success: from random starts, localise, plan to the station, servo, dock; final gap <= 0.3 m."""
     from imgnav.api.home import HomeRequest, eval_home
 
-    report = eval_home(HomeRequest(sim, starts, seed, map_file, params=_params(params)))
+    report = eval_home(HomeRequest(sim, starts, seed, map_file, params=_params(params), robot=robot_model(robot)))
     if json:
         print_json(report)
         return
