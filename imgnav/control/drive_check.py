@@ -78,8 +78,8 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, body: Ro
             instead, over floor just driven, the camera panned to the drive for the look, and the robot
             drives back to where it stood. The pair is a forward motion still, its views taken in the other
             order (with a sideways part, the turn's sine). A stop may end a few centimetres from a wall
-            whose skirting has the floor's colours: a forward creep turned towards it touches it (lab seed 3
-            crept into the south wall from 0.04 m), while backing along the line it came by keeps off it.
+            whose skirting has the floor's colours: a forward creep turned towards it may touch it, while
+            backing along the line it came by stays on floor the body has just swept.
 
     Returns:
         The rest of the drive, ``distance_m`` less the creep, cut short by an obstacle's nearest point
@@ -128,9 +128,9 @@ def check_drive_before_turn(robot: Robot, model: FloorModel | None, params: Para
     The robot drove straight to where it stands and has not turned since. The check backs ``creep_m``
     along that line (floor the body has just swept) and drives back, its camera panned ``turn_rad`` to
     the drive for both looks; the caller then turns. It is :func:`check_drive`'s backing pair with no
-    turn of its own: a turn in place costs the odometry up to 2 deg of heading (a backing check that
-    turned away and back again lost corridor-t seed 2 the parallax that teaches the cross corridor's
-    vinyl at the next stop), a straight creep under half a degree.
+    turn of its own: a turn in place costs the odometry up to 2 deg of heading, a straight creep under
+    half a degree, and the next stop's parallax (which teaches a new floor) needs the heading its views
+    were taken at.
 
     Returns:
         As :func:`check_drive`, the rest of the drive measured from where the robot stands after it.
@@ -201,10 +201,9 @@ def colour_free_m(mask: NDArray[np.bool_], calib: CameraCalibration, head: HeadA
     """How far the drive's band is floor by colour ([S08] II-A, B) in the view straight along it.
 
     The stop's views saw the drive's direction at some pan, often near an image edge; the view
-    centred on it sees the whole band (lab seed 1 drove into the bench's face, its colours plain
-    in the view along the drive, at the edge of the stop's views). For a step into the unknown
-    only, not a route's leg: a leg was driven before, and the adapting colour model may
-    have forgotten a floor it crossed (the lab's carpet), blocking legs that are free.
+    centred on it sees the whole band, so an obstacle at the edge of every stop view is in plain view.
+    For a step into the unknown only, not a route's leg: a leg was driven before, and the adapting
+    colour model may have forgotten a floor it crossed, which would block legs that are free.
     """
     polar = polar_from_mask(mask, calib, head, body.camera_height_m, params.horizon)
     sight = (calib, head.tilt_rad, body.camera_height_m)

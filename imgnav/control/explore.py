@@ -150,8 +150,8 @@ def _straight_at_nearest(run: ExploreRun, here: ExploreStop) -> ExploreStop | No
     """No driven legs lead to an open frontier: one step straight at the nearest one whose way is free.
 
     The map's legs are the ones driven, a tree with few cross links, and the one leg back out of a
-    branch can fail (lab seed 3 failed a leg past a chair from four places) where floor the stops saw
-    free may still lead on. The frontiers are tried nearest first, as a frontier step goes
+    branch can fail (an obstacle beside the leg, from every place it is tried) where floor the stops
+    saw free may still lead on. The frontiers are tried nearest first, as a frontier step goes
     (:func:`_try_frontier`, checked, blocked after ``MAX_BLOCKED`` nodes); the one driven at stays
     open unless the new stop explores it, since it lies beyond this one step. None when no step
     could be made.
@@ -193,8 +193,7 @@ def _stop_where_broken_off(run: ExploreRun, nodes: Sequence[int]) -> ExploreStop
     Within ``SAME_PLACE_M`` of that node's place it is a revisit (no drive between them); farther (a
     leg broken off halfway, a side-step) the way back to the node is a driven leg, and the next route
     drives it first. Taken for a revisit, the next route's first leg would start from the node's
-    place, and the robot drove it that far beside its true line (lab seed 2: 0.32 m; its side-steps
-    then took the body within 0.01 m of a cabinet).
+    place, and the robot would drive it beside its true line by as much as it stands off that place.
     """
     nearest = _nearest(run, nodes)
     return run.stop(nearest, same_place=_distance_to(run, nearest) <= SAME_PLACE_M)

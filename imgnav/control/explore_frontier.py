@@ -105,9 +105,9 @@ def contact_distance_m(contacts: list[Point], pose: Pose2D, heading_rad: float, 
     point, each one ahead and within ``half_width_m`` of the drive's line stops the drive at its
     distance along the line. The bump sensor stands in where the floor views were wrong (an
     obstacle segmented as floor) or blind (too close to see). With ``keep_m``, a point the body already
-    stands nearer than ``half_width_m`` to (a stop made in a pocket: lab seed 3 stood 0.26 m from a
-    cabinet's point, inside every way out's band) stops only a drive that would bring it nearer than
-    now less ``CLOSER_M``, and never nearer than ``keep_m``: a way out past it is not blocked.
+    stands nearer than ``half_width_m`` to (a stop made in a pocket, the point inside every way out's
+    band) stops only a drive that would bring it nearer than now less ``CLOSER_M``, and never nearer
+    than ``keep_m``: a way out past it is not blocked.
 
     Returns:
         Metres along the heading to the nearest such point (with ``keep_m``, for a point the body stands
@@ -223,9 +223,8 @@ class FrontierBook:
         (a corridor's mouth seen from 1.5 m back does not explore the cross corridor beyond it).
         A frontier whose stop measured the floor ending at ``boundary`` (the point, and its distance
         from that stop) is seen past only from a stop at least as near that point: the nearer view
-        decides where the floor ends (corridor-t's vinyl, not yet learnt, ends the floor 1.4 m from
-        the stem's mouth, where a stop 0.5 m back saw floor going on; believing the farther view
-        left the cross corridor unexplored).
+        decides where the floor ends (a floor of a new material, not yet learnt, ends the floor early
+        in a far view; a nearer view that sees floor going on must not be overruled by it).
         """
         nodes = range(len(self.poses)) if only is None else (only,)
         for i in nodes:

@@ -177,12 +177,12 @@ class ExploreRun:
     def obstacles(self) -> list[Point]:
         """What bounds a drive besides the plot: every felt bump, and the obstacle points the drive checks saw
         since the stop before this one (``explore.seen_obstacle_stops``; a stop within ``SAME_PLACE_M`` of
-        the one before, where a route broke off, counts as none: lab seed 3 stood in a pocket for three
-        revisits, forgot the cabinet a check had seen, and crept into it).
+        the one before, where a route broke off, counts as none: revisits at one place must not age away an
+        obstacle a check saw there, or the robot creeps into it on the next try).
 
         A check stops its drive radius and clearance short of the point it saw, but the point's range is
-        a parallax estimate: corridor-t's wall lay 0.04 m nearer, and the stop ended 0.06 m from it. The
-        next drive's own check starts with a creep, which there touched the wall. Kept only a short
+        a parallax estimate, a few centimetres off, so a stop may end that near the obstacle; the next
+        drive's own check starts with a creep, which must not be the first thing to find it. Kept only a short
         while, since a false point would block free floor for good and drift moves old ones.
         """
         recent = self.places - self.params.explore.seen_obstacle_stops + 1
