@@ -16,6 +16,7 @@ changed (goto learns no weights; homing does).
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -29,6 +30,7 @@ from imgnav.params import Params
 from imgnav.robot import Robot
 from imgnav.session.model import Pose2D
 
+log = logging.getLogger(__name__)
 MAX_REPLANS = 2  # re-localise and re-plan at most this often after a failed servo (homing: HomeParams)
 
 OnPhase = Callable[[str, str], None]
@@ -82,8 +84,12 @@ def goto(robot: Robot, graph: MapGraph, localiser: Localiser, goal: int, params:
         try:
             route = Planner(usable, RouteWeights.S08).route(node, [goal]).nodes
         except NoRouteError as err:
+            log.info("goto %d: no route from node %d (%s)", goal, node, err)
             return GotoResult(False, route, reached, str(err))
+        log.info("goto %d: localised at node %d, route %s", goal, node, list(route))
         reached, why = _follow(robot, servo, usable, route, guess, params, tell)
+        if reached < len(route):
+            log.info("goto %d: servo to node %d failed (%s)", goal, route[reached], why)
         if reached == len(route):
             return GotoResult(True, route, reached, "")
     return GotoResult(False, route, reached, f"servo failed {MAX_REPLANS + 1} times: {why}")
@@ -101,6 +107,7 @@ def _follow(robot: Robot, servo: Servo, graph: MapGraph, route: tuple[int, ...],
         tell(f"waypoint {k + 1} of {len(route)} (node {node})", "servo")
         last = k == len(route) - 1
         result = servo.to_node(robot, node, guess, sp.tolerance_m if last else sp.via_tolerance_m)
+        log.debug("waypoint %d (node %d): %s", k + 1, node, "reached" if result.reached else result.reason)
         if not result.reached:
             return k, result.reason
         if not last:

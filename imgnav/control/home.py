@@ -24,6 +24,7 @@
 from __future__ import annotations
 
 import dataclasses
+import logging
 import math
 from collections.abc import Collection
 from dataclasses import dataclass
@@ -44,6 +45,8 @@ from imgnav.params import HomeParams, Params
 from imgnav.robot import Robot, RobotModel
 from imgnav.session.calibration import CameraCalibration
 from imgnav.session.model import Pose2D
+
+log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True, slots=True)
@@ -174,13 +177,17 @@ def home(robot: Robot, graph: MapGraph, localiser: Localiser, marker: MarkerGeom
         try:
             route = Planner(usable, hp.weights).route(node, targets).nodes
         except NoRouteError as err:
+            log.info("home: no route from node %d to a station node (%s)", node, err)
             return HomeResult(False, False, route, tuple(results), None, str(err), out, tuple(removed))
+        log.info("home: at node %d, route %s", node, list(route))
         k = _follow(robot, servo, out, route, guess, params, results, removed)
         if results[-1].reached:
             result = _dock_from(robot, graph, route[-1], results[-1].pose, marker, hp, body)
+            log.info("home: %s", "docked" if result.docked else f"not docked: {result.reason}")
             why = "" if result.docked else result.reason
             return HomeResult(True, result.docked, route, tuple(results), result, why, out, tuple(removed))
         at = None
+        log.info("home: servo %s (%s); re-plan", results[-1].status, results[-1].reason)
         if results[-1].status is ServoStatus.BLOCKED:
             known = set(blocked)
             at = rejoin(robot, servo, usable, route, k, results, blocked)
