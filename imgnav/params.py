@@ -163,27 +163,36 @@ class ExploreParams:
     route_weights: str = "s08"  # [S08] II-D: backtrack over the travel-time weights
     look_ahead: bool = False  # after turning to a frontier, a floor view straight ahead re-checks the free range
     open_view_frontiers: bool = True  # frontiers also along open views inside split intervals (detect_frontiers)
-    check_drive: bool = True  # a drive creeps check_creep_m, looks again, and the two views' parallax finds obstacles
-    check_creep_m: float = 0.10  # ...the check's baseline (half the drive when that is shorter)
-    check_near_tilt_rad: float = math.radians(55.0)  # ...on a step into the unknown (a frontier step, a route's
-    # side-step) a second pair of views this steep sees the body's own band (floor from 0.08 m; the floor tilt's
-    # views start 0.34 m ahead, so an obstacle nearer than that is seen only by this pair); 0: off
-    check_colour_before_creep: bool = True  # ...on a step into the unknown, no creep when the floor colours of the
-    # view before it end inside the creep (the creep itself must not reach what the colours bound)
-    check_near_on_routes: bool = True  # ...and on a route's legs too (drift may bring a leg near a corner)
-    check_back_within_rad: float = math.radians(60.0)  # ...the creep goes back along the move that brought the
-    # robot there, over floor just driven, when the drive turned off it by check_back_from_rad to this (negative:
-    # always forwards: after a turn towards a near wall, forwards may be unseen floor; back is driven floor)
-    check_back_from_rad: float = math.radians(15.0)  # ...less: straight on, into the band the last check saw
-    check_back_before_turn: bool = True  # ...a frontier step backs before it turns, camera panned to the drive:
-    # no turn of the check's own (turning away and back cost up to 2 deg of heading); route legs as above
-    seen_obstacle_stops: int = 2  # a check's obstacle points bound later drives like felt bumps, for the decisions
-    # of this many stops (the stop the drive that saw them led to, and the one it left); 0: off
     locate_legs: bool = True  # an odometry route's leg starts with one P3P look at its end node ([S08] II-D)
     anchor_arrivals: bool = True  # a route arriving at a node puts the pose there (imgnav.control.anchor)
     visual_heading: bool = False  # after a drive, the essential matrix's turn between the stops replaces the wheels'
     visual_heading_min_inliers: int = 60  # ...when its view pairs have this many inliers
     backtrack: str = "odometry"  # how a backtracking route is driven: "odometry" (go-to-pose) or "servo" ([S08] II-D)
+
+
+@dataclass(frozen=True, slots=True)
+class GuardParams:
+    """The guarded drive (:mod:`imgnav.control.drive_check`): every check a drive into the floor the robot
+    believes free makes before and while it moves, besides the clearance and bump handling of
+    :class:`ExploreParams`. Not from a paper: [S08] drives the measured range; these catch what the
+    colours miss (an obstacle of the floor's colours, one too near the body for the floor views)."""
+
+    check: bool = True  # a drive creeps creep_m, looks again, and the two views' parallax finds obstacles
+    creep_m: float = 0.10  # ...the check's baseline (half the drive when that is shorter)
+    near_tilt_rad: float = math.radians(55.0)  # ...on a step into the unknown (a frontier step, a route's
+    # side-step) a second pair of views this steep sees the body's own band (floor from 0.08 m; the floor tilt's
+    # views start 0.34 m ahead, so an obstacle nearer than that is seen only by this pair); 0: off
+    colour_before_creep: bool = True  # ...on a step into the unknown, no creep when the floor colours of the
+    # view before it end inside the creep (the creep itself must not reach what the colours bound)
+    near_on_routes: bool = True  # ...and on a route's legs too (drift may bring a leg near a corner)
+    back_within_rad: float = math.radians(60.0)  # ...the creep goes back along the move that brought the
+    # robot there, over floor just driven, when the drive turned off it by back_from_rad to this (negative:
+    # always forwards: after a turn towards a near wall, forwards may be unseen floor; back is driven floor)
+    back_from_rad: float = math.radians(15.0)  # ...less: straight on, into the band the last check saw
+    back_before_turn: bool = True  # ...a frontier step backs before it turns, camera panned to the drive:
+    # no turn of the check's own (turning away and back cost up to 2 deg of heading); route legs as above
+    seen_obstacle_stops: int = 2  # a check's obstacle points bound later drives like felt bumps, for the decisions
+    # of this many stops (the stop the drive that saw them led to, and the one it left); 0: off
 
 
 @dataclass(frozen=True, slots=True)
@@ -221,7 +230,7 @@ class ParallaxParams:
     min_cells: int = 8  # a new floor needs this many on cells...
     max_off_cells_ratio: float = 1.0 / 3.0  # ...at most this share of them off cells
     max_off_ratio: float = 0.15  # ...and off pixels at most this share of the on pixels
-    # a drive's check (ExploreParams.check_drive): off-the-ground pixels on the colour model's floor
+    # a drive's check (GuardParams.check): off-the-ground pixels on the colour model's floor
     obstacle_column_px: int = 9  # an off pixel's column, this wide, is searched for ground beyond it...
     obstacle_beyond_on_ratio: float = 0.25  # ...and it counts when at most this many on-pixels per off-pixel lie there
     obstacle_cell_min_pixels: int = 8  # a cell (cell_px) with this many counted pixels is an obstacle cell...
@@ -246,9 +255,10 @@ class Params:
     servo: ServoParams = field(default_factory=ServoParams)
     home: HomeParams = field(default_factory=HomeParams)
     explore: ExploreParams = field(default_factory=ExploreParams)
+    guard: GuardParams = field(default_factory=GuardParams)
     parallax: ParallaxParams = field(default_factory=ParallaxParams)
 
 
 __all__ = ["CaptureParams", "ExploreParams", "FeatureParams", "FloorMethod", "FloorParams", "FrontierParams",
-           "GraphParams", "HomeParams", "HorizonParams", "LocaliseParams", "ParallaxParams", "Params",
+           "GraphParams", "GuardParams", "HomeParams", "HorizonParams", "LocaliseParams", "ParallaxParams", "Params",
            "RandomWalkParams", "RelposeParams", "ServoParams", "SuperpixelAlgorithm"]  # fmt: skip

@@ -37,11 +37,21 @@ MOVED_TO_PROFILE = {
 }
 
 
+# the guarded drive's checks moved from [explore] to their own [guard] table
+MOVED_TO_GUARD = {f"check_{k}": k for k in ("creep_m", "near_tilt_rad", "near_tilt_deg", "colour_before_creep",
+                                            "near_on_routes", "back_within_rad", "back_within_deg", "back_from_rad",
+                                            "back_from_deg", "back_before_turn")} | {
+    "check_drive": "check", "seen_obstacle_stops": "seen_obstacle_stops"}
+
+
 def _stage(stage: Any, table: object, name: str, source: str) -> Any:
     if not isinstance(table, Mapping):
         msg = f"{source}: [{name}] must be a table, got {describe(table)}"
         raise ConfigError(msg)
     for key in table:
+        if name == "explore" and key in MOVED_TO_GUARD:
+            msg = f"{source}: 'explore.{key}' is now 'guard.{MOVED_TO_GUARD[key]}' (the guarded drive's own table)"
+            raise ConfigError(msg)
         if str(key).removesuffix("_deg").removesuffix("_rad").removesuffix("_m") in MOVED_TO_PROFILE.get(name, ()):
             msg = (f"{source}: '{name}.{key}' describes the robot: set it in the robot profile (--robot PROFILE.toml; "
                    "robot_width_m for the radius), not in the params file")  # fmt: skip

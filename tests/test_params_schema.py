@@ -66,3 +66,11 @@ def test_load_params_file(tmp_path: Path) -> None:
         load_params(path)
     with pytest.raises(ConfigError, match="pass --params"):
         load_params(tmp_path / "missing.toml")
+
+
+def test_the_drive_checks_have_their_own_table() -> None:
+    """The guarded drive's checks live in [guard]; an [explore] key of theirs says where it went."""
+    p = params_from_dict({"guard": {"creep_m": 0.2, "near_tilt_deg": 45}}, "x")
+    assert p.guard.creep_m == 0.2 and p.guard.near_tilt_rad == pytest.approx(math.radians(45.0))
+    with pytest.raises(ConfigError, match=r"'explore\.check_creep_m' is now 'guard\.creep_m'"):
+        params_from_dict({"explore": {"check_creep_m": 0.2}}, "x")

@@ -55,13 +55,13 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, body: Ro
                 creep_m: float, unknown: bool = False, back_turn_rad: float | None = None) -> CheckResult:  # fmt: skip
     """Look along the heading, creep ``creep_m``, look again: how far the rest of a ``distance_m`` drive is free.
 
-    The looks are a floor view (the robot model's ``floor_tilt_rad``) and, with ``explore.check_near_tilt_rad``,
+    The looks are a floor view (the robot model's ``floor_tilt_rad``) and, with ``guard.near_tilt_rad``,
     a steeper one (on a step into the unknown; on a route's leg too with
-    ``explore.check_near_on_routes``, since the odometry's drift may bring the leg's line that near a
+    ``guard.near_on_routes``, since the odometry's drift may bring the leg's line that near a
     corner): the floor view's nearest floor lies about 0.34 m ahead, inside which a bookcase's corner
     beside the body shows only as books, of the floor's colours; the steep pair sees from 0.08 m. A
     steep view with no texture in the band is no evidence (a plain floor looks so too). On a step into
-    the unknown with ``explore.check_colour_before_creep``, the level view before the creep bounds
+    the unknown with ``guard.colour_before_creep``, the level view before the creep bounds
     the creep itself: where its floor colours end inside the creep, nothing is crept (free 0).
 
     Args:
@@ -90,7 +90,7 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, body: Ro
     e, tilts = params.explore, _tilts(params, body, unknown)
     before, start = [robot.capture(0.0, tilt) for tilt in tilts], robot.odometry()
     half = body.radius_m + e.clearance_m
-    if unknown and model is not None and e.check_colour_before_creep and back_turn_rad is None:
+    if unknown and model is not None and params.guard.colour_before_creep and back_turn_rad is None:
         calib = before[0].calibration or robot.calibration
         mask = segment_floor(before[0].image, model, params.floor).mask
         if colour_free_m(mask, calib, HeadAngles(0.0, tilts[0]), body, params) - half < creep_m:
@@ -152,10 +152,10 @@ def check_drive_before_turn(robot: Robot, model: FloorModel | None, params: Para
 
 def _tilts(params: Params, body: RobotModel, unknown: bool) -> tuple[float, ...]:
     """A check's view tilts: the floor tilt, and the steep one on a step into the unknown (on route legs too
-    with ``explore.check_near_on_routes``)."""
-    cap, e = body, params.explore
-    steep = (unknown or e.check_near_on_routes) and e.check_near_tilt_rad > 0.0
-    return (cap.floor_tilt_rad, e.check_near_tilt_rad) if steep else (cap.floor_tilt_rad,)
+    with ``guard.near_on_routes``)."""
+    cap, e = body, params.guard
+    steep = (unknown or e.near_on_routes) and e.near_tilt_rad > 0.0
+    return (cap.floor_tilt_rad, e.near_tilt_rad) if steep else (cap.floor_tilt_rad,)
 
 
 def _judge(robot: Robot, model: FloorModel | None, params: Params, body: RobotModel,

@@ -78,9 +78,9 @@ def _drive_at(run: ExploreRun, here: ExploreStop, intent: DriveTo) -> ExploreSto
     frontier, bearing, step = intent.frontier, intent.bearing_rad, intent.step_m
     frontier.open = False  # [S08] Alg. 1 line 14: the destination leaves the list
     log.debug("node %d: drive %.2f m at the frontier at %+.0f deg", here.node, step, math.degrees(bearing))
-    e = run.params.explore
-    at_stop, creep = run.robot.odometry(), min(e.check_creep_m, step / 2.0)
-    early = run.check_before_turn(step, creep, bearing) if e.check_drive and not e.look_ahead else None
+    e, g = run.params.explore, run.params.guard
+    at_stop, creep = run.robot.odometry(), min(g.creep_m, step / 2.0)
+    early = run.check_before_turn(step, creep, bearing) if g.check and not e.look_ahead else None
     if early is not None and early.free_m < min(e.min_move_m, step - early.crept_m - 1e-3):
         log.debug("node %d: the check before the turn sees the way blocked (%.2f m free)", here.node, early.free_m)
         run.move(run.ahead_of(at_stop))  # blocked, not turned: the next frontier's check may back before its turn too
@@ -91,7 +91,7 @@ def _drive_at(run: ExploreRun, here: ExploreStop, intent: DriveTo) -> ExploreSto
         step = min(step, run.look_ahead())
         if step < e.min_move_m:
             return None
-    if e.check_drive:
+    if g.check:
         seen = early if early is not None else run.check(step, creep)
         rest, step = step - seen.crept_m, seen.free_m
         if step < min(e.min_move_m, rest - 1e-3):  # an obstacle the colours missed: back to the stop, blocked
@@ -116,7 +116,7 @@ def _backtrack(run: ExploreRun, here: ExploreStop, follower: RouteFollower, targ
             f.open = False
         run.stuck = True
         return None
-    check = run.route_check if run.params.explore.check_drive else None
+    check = run.route_check if run.params.guard.check else None
     outcome = follower(run.robot, run.graph, route.nodes, run.params, same_place=run.same_place, check=check)
     run.odometry_m += outcome.driven_m
     run.collisions += int(outcome.bumped)

@@ -110,7 +110,7 @@ def follow_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Pa
             move = min(step, remaining)
             remaining -= move
             short = move < params.explore.min_move_m  # too short a move to creep and look
-            seen = None if check is None or short else check(move, min(params.explore.check_creep_m, move / 2.0))
+            seen = None if check is None or short else check(move, min(params.guard.creep_m, move / 2.0))
             bumped, sign = False, 1.0
             if seen is not None:
                 driven += abs(seen.crept_m) + 2.0 * seen.backed_m
@@ -179,7 +179,7 @@ def _detour(robot: Robot, check: DriveCheck, params: Params) -> tuple[float, boo
         Metres driven; whether a way was found (else the robot is back where it was, facing as it
         did); whether it bumped (0; it has backed off), driving forwards (+1) or creeping backwards (-1).
     """
-    creep, turned, driven = params.explore.check_creep_m / 2.0, 0.0, 0.0
+    creep, turned, driven = params.guard.creep_m / 2.0, 0.0, 0.0
     for turn in _DETOUR_TURNS_RAD:
         robot.turn(turn - turned)
         turned = turn

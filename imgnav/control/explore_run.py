@@ -176,7 +176,7 @@ class ExploreRun:
 
     def obstacles(self) -> list[Point]:
         """What bounds a drive besides the plot: every felt bump, and the obstacle points the drive checks saw
-        since the stop before this one (``explore.seen_obstacle_stops``; a stop within ``SAME_PLACE_M`` of
+        since the stop before this one (``guard.seen_obstacle_stops``; a stop within ``SAME_PLACE_M`` of
         the one before, where a route broke off, counts as none: revisits at one place must not age away an
         obstacle a check saw there, or the robot creeps into it on the next try).
 
@@ -185,7 +185,7 @@ class ExploreRun:
         drive's own check starts with a creep, which must not be the first thing to find it. Kept only a short
         while, since a false point would block free floor for good and drift moves old ones.
         """
-        recent = self.places - self.params.explore.seen_obstacle_stops + 1
+        recent = self.places - self.params.guard.seen_obstacle_stops + 1
         return self.contacts + [point for made, point in self.seen if made >= recent]
 
     def look_ahead(self) -> float:
@@ -216,12 +216,12 @@ class ExploreRun:
 
     def check_before_turn(self, distance_m: float, creep_m: float, turn_rad: float) -> CheckResult | None:
         """A frontier step's check before it turns ``turn_rad`` (:func:`check_drive_before_turn`), where
-        ``explore.check_back_before_turn`` and the robot drove straight here, has not turned since, and turns
-        ``check_back_from_rad`` to ``check_back_within_rad``; else None (the step turns, then checks)."""
-        e = self.params.explore
-        turned = self.robot.turn_since_move(e.check_back_within_rad, creep_m) if e.check_back_before_turn else None
-        if turned is None or abs(turned) > _STILL_RAD or not e.check_back_from_rad <= abs(turn_rad) <= \
-                e.check_back_within_rad:  # fmt: skip
+        ``guard.back_before_turn`` and the robot drove straight here, has not turned since, and turns
+        ``back_from_rad`` to ``back_within_rad``; else None (the step turns, then checks)."""
+        g = self.params.guard
+        turned = self.robot.turn_since_move(g.back_within_rad, creep_m) if g.back_before_turn else None
+        if turned is None or abs(turned) > _STILL_RAD or not g.back_from_rad <= abs(turn_rad) <= \
+                g.back_within_rad:  # fmt: skip
             return None
         return self._booked(self._kept(check_drive_before_turn(self.robot, self.model, self.params,
                                                                self.body, distance_m, creep_m, turn_rad,
@@ -243,11 +243,11 @@ class ExploreRun:
 
     def look(self, distance_m: float, creep_m: float, unknown: bool = False) -> CheckResult:
         """:func:`check_drive` with the run's floor model, its views kept for the stop's record; it creeps
-        back along the way the robot came, where it turned off it by ``explore.check_back_from_rad`` to
-        ``check_back_within_rad`` since."""
-        e = self.params.explore
-        back = self.robot.turn_since_move(e.check_back_within_rad, creep_m)
-        back = None if back is None or abs(back) < e.check_back_from_rad else back
+        back along the way the robot came, where it turned off it by ``guard.back_from_rad`` to
+        ``back_within_rad`` since."""
+        g = self.params.guard
+        back = self.robot.turn_since_move(g.back_within_rad, creep_m)
+        back = None if back is None or abs(back) < g.back_from_rad else back
         return self._kept(check_drive(self.robot, self.model, self.params, self.body, distance_m, creep_m,
                                       unknown, back))  # fmt: skip
 

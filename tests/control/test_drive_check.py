@@ -83,7 +83,7 @@ def test_the_steep_pair_stops_a_drive_at_a_corner_too_near_for_the_floor_views(t
     # nearest floor (0.34 m), its cream books of the tiles' colours
     start = Pose2D(0.69, 2.09, math.radians(150.0))
     params = Params()
-    level = dataclasses.replace(params, explore=dataclasses.replace(params.explore, check_near_tilt_rad=0.0))
+    level = dataclasses.replace(params, guard=dataclasses.replace(params.guard, near_tilt_rad=0.0))
     robot = SimRobot(load_world("lab"), start=start, seed=0)
     missed = check_drive(robot, tiles, level, robot.model, 0.5, 0.1, unknown=True)
     gap = _true_gap_m(robot)
@@ -97,7 +97,7 @@ def test_a_route_leg_s_check_takes_the_steep_pair_too(tiles: FloorModel) -> None
     # a route's leg (not a step into the unknown) at the same corner: the drift may bring a leg's line there
     start = Pose2D(0.69, 2.09, math.radians(150.0))
     params = Params()
-    off = dataclasses.replace(params, explore=dataclasses.replace(params.explore, check_near_on_routes=False))
+    off = dataclasses.replace(params, guard=dataclasses.replace(params.guard, near_on_routes=False))
     robot = SimRobot(load_world("lab"), start=start, seed=0)
     missed = check_drive(robot, tiles, off, robot.model, 0.5, 0.1)
     gap = _true_gap_m(robot)
@@ -127,10 +127,10 @@ def test_a_step_whose_floor_colours_end_inside_the_creep_does_not_creep(oak: Flo
 
 
 def _backing(within_deg: float = 60.0, before_turn: bool = True) -> Params:
-    """Parameters with the backing check (``explore.check_back_within_rad``, the default 60 deg; negative: off)."""
-    explore = dataclasses.replace(Params().explore, check_back_within_rad=math.radians(within_deg),
-                                  check_back_before_turn=before_turn)  # fmt: skip
-    return dataclasses.replace(Params(), explore=explore)
+    """Parameters with the backing check (``guard.back_within_rad``, the default 60 deg; negative: off)."""
+    guard = dataclasses.replace(Params().guard, back_within_rad=math.radians(within_deg),
+                                back_before_turn=before_turn)  # fmt: skip
+    return dataclasses.replace(Params(), guard=guard)
 
 
 def _arrived(world: str, start: Pose2D, driven_m: float, turn_deg: float) -> tuple[SimRobot, AnchoredRobot]:
@@ -296,8 +296,8 @@ def test_a_route_move_towards_a_bump_felt_before_stops_short_without_creeping() 
 def _corridor_t_at_the_cross_corridors_wall(seen_obstacle_stops: int) -> tuple[SimRobot, ExploreRun]:
     """Where corridor-t seed 1 bumped: a route's side-step check left the body 0.03 m from the wall
     it saw, and the frontier step then chosen, 7 deg off, crept into it."""
-    explore_params = dataclasses.replace(Params().explore, seen_obstacle_stops=seen_obstacle_stops)
-    params = dataclasses.replace(Params(), explore=explore_params)
+    guard = dataclasses.replace(Params().guard, seen_obstacle_stops=seen_obstacle_stops)
+    params = dataclasses.replace(Params(), guard=guard)
     sim = SimRobot(load_world("corridor-t"), start=Pose2D(3.04, 10.81, math.radians(118.0)), seed=0)
     run = ExploreRun(AnchoredRobot(sim), params, sim.model)
     seen = run.check(0.5, 0.1)
