@@ -203,11 +203,15 @@ class HorizonOptions:
 def session_stops(inputs: list[Path], opts: HorizonOptions, failures: list[InputFailure],
                   on_frame: OnFrame | None) -> Iterator[SessionStop]:  # fmt: skip
     """Each stop of the inputs (floor views grouped by odometry) through the stop pipeline, the floor model
-    carried from stop to stop within an input as the robot carries it (``independent``: none carried)."""
+    carried from stop to stop within an input as the robot carries it (``independent``: none carried).
+
+    A recording without a stop log does not say which views the robot paired, so each stop is observed
+    on its own (no previous stop: the parallax's new-floor learning, which needs the robot's pairing and
+    costs most of a stop's time, is left to the robot's own run and to its replay, ``imgnav.api.replay``).
+    """
     params = opts.segment.params
     params = replace(params, floor=replace(params.floor, method=opts.segment.method))
     model: FloorModel | None = None
-    previous: Observation | None = None
     source = ""
     uncalibrated: set[str] = set()
     for group in _grouped(_frames(inputs, opts.segment, opts.calibration, failures)):
@@ -220,19 +224,18 @@ def session_stops(inputs: list[Path], opts: HorizonOptions, failures: list[Input
                 failures.append(InputFailure(first.source, msg))
             continue
         if first.source != source or opts.segment.independent:
-            model, previous, source = None, None, first.source
+            model, source = None, first.source
         level = HeadAngles(0.0, opts.robot.floor_tilt_rad)  # a photo without head angles: the robot's floor view
         frames = [item.frame if item.frame.head is not None else replace(item.frame, head=level) for item in group]
         pans = tuple(f.head.pan_rad if f.head is not None else 0.0 for f in frames)
         odom = first.frame.odom
         try:
             obs, model = observe(RecordedLook(frames, by_angles=False), odom or Pose2D(0.0, 0.0, 0.0), calib, model,
-                                 params, opts.robot, previous if odom is not None else None, (), pans, panorama=False)
+                                 params, opts.robot, None, (), pans, panorama=False)
         except ImgnavError as err:
             where = f"{first.source} [{first.frame.frame_id}]"
             failures.append(InputFailure(where, f"{where}: {err}"))
             continue
-        previous = obs
         if on_frame is not None:
             for frame in frames:
                 on_frame(frame.frame_id)

@@ -31,7 +31,7 @@ SLOW = pytest.mark.slow
 
 
 @pytest.mark.parametrize(("flags", "target"), [
-    ((), 0.95), (("--sequence",), 0.98),
+    ((), 0.95), pytest.param(("--sequence",), 0.98, marks=SLOW),
     pytest.param(("--sequence", "--causal"), 0.98, marks=SLOW), pytest.param(("--panorama",), 0.98, marks=SLOW),
 ])  # fmt: skip
 def test_lab_query_recall(lab_map: Path, flags: tuple[str, ...], target: float) -> None:

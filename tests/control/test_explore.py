@@ -35,6 +35,7 @@ def _params(max_stops: int) -> Params:
     return dataclasses.replace(p, explore=dataclasses.replace(p.explore, max_stops=max_stops))
 
 
+@pytest.mark.slow  # a minute: the box explored end to end; tests/api/test_replay.py runs a 20-stop lab exploration
 def test_frontier_explores_a_box_fully_without_collision() -> None:
     world = box_world(size_m=3.0)
     robot = SimRobot(world, start=Pose2D(0.8, 1.5, 0.0), seed=0)
@@ -163,6 +164,7 @@ def _heading_error_deg(params: Params) -> float:
     return abs(math.degrees(math.remainder(truth.pose.yaw_rad - last.odom.yaw_rad, math.tau)))
 
 
+@pytest.mark.slow  # half a minute, of explore.visual_heading, which is off by default
 def test_the_essential_matrix_s_turn_between_stops_keeps_the_heading_the_wheels_lose() -> None:
     base = _params(13)
     on = dataclasses.replace(base, explore=dataclasses.replace(base.explore, visual_heading=True))
