@@ -70,6 +70,7 @@ def _answers(report: dict[str, Any]) -> list[dict[str, Any]]:
     return [{k: v for k, v in a.items() if k != "latency_ms"} for a in report["answers"]]
 
 
+@pytest.mark.slow  # 9 s: jobs 2 = jobs 1 is checked on segment and horizons in the default suite
 def test_localise_two_inputs_jobs_2_answers_as_jobs_1(runs: Path, tmp_path: Path) -> None:
     map_file = tmp_path / "arena.h5"
     assert imgnav("graph", "build", runs / "arena.mcap", "-o", map_file).returncode == 0

@@ -51,6 +51,7 @@ def _seen_share(picture: Path) -> float:
     return float(green.sum()) / float(green.sum() + red.sum())
 
 
+@pytest.mark.slow  # 6 s: a second eval explore of the same run, for its picture
 def test_the_coverage_picture_of_a_run_and_of_its_recording_agree(recorded: tuple[Path, dict[str, object]]) -> None:
     folder, report = recorded
     assert report["picture"] == "LIVE.png"

@@ -30,8 +30,9 @@ def lab_map(tmp_path_factory: pytest.TempPathFactory) -> Path:
 SLOW = pytest.mark.slow
 
 
+# 20-40 s each: all 296 lab queries; `python benchmarks/run.py localise` reports the recall@1 too
 @pytest.mark.parametrize(("flags", "target"), [
-    ((), 0.95), pytest.param(("--sequence",), 0.98, marks=SLOW),
+    pytest.param((), 0.95, marks=SLOW), pytest.param(("--sequence",), 0.98, marks=SLOW),
     pytest.param(("--sequence", "--causal"), 0.98, marks=SLOW), pytest.param(("--panorama",), 0.98, marks=SLOW),
 ])  # fmt: skip
 def test_lab_query_recall(lab_map: Path, flags: tuple[str, ...], target: float) -> None:

@@ -174,6 +174,7 @@ def test_the_essential_matrix_s_turn_between_stops_keeps_the_heading_the_wheels_
     assert seen < 0.5  # ...the stops' essential matrices keep it within a fraction of one
 
 
+@pytest.mark.slow  # 8 s in the simulator; the policy tests check Backtrack and Done in ms
 def test_a_run_whose_open_frontiers_no_route_reaches_ends_no_route(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr("imgnav.control.explore._plan", lambda run, node, targets: None)  # no leg leads anywhere
     monkeypatch.setattr("imgnav.control.explore._straight_at_nearest", lambda run, here: None)  # nor a straight step

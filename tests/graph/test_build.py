@@ -70,6 +70,7 @@ def test_sequence_builder_closes_the_lab_loop() -> None:
             assert a is not None and b is not None and math.hypot(a.x_m - b.x_m, a.y_m - b.y_m) <= 1.0
 
 
+@pytest.mark.slow  # 10 s: [M07] Fig. 7 on a 100-stop walk (make m07-fig7 draws it)
 def test_incremental_builder_vertices_saturate_while_edges_grow() -> None:
     """[M07] Fig. 7 on the arena's random walk: after the first half, few new vertices but many new edges."""
     graph, report = build_graph([RUNS / "aibo-arena.mcap"], BuildOptions(builder="incremental"))
@@ -84,6 +85,7 @@ def test_incremental_builder_vertices_saturate_while_edges_grow() -> None:
     assert all(e.weight_m07 == 100.0 for e in graph.edges.values())  # [M07] IV: initial weight
 
 
+@pytest.mark.slow  # 11 s: a map of the arena run; homing tests flag stations too
 def test_station_flag_from_the_marker() -> None:
     graph, report = build_graph([RUNS / "corridor-t.mcap"])
     assert report.stations >= 1
