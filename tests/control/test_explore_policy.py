@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -96,3 +97,28 @@ def test_no_open_frontier_anywhere_is_done() -> None:
     here = Pose2D(0.0, 0.0, 0.0)
     book = _book((here, _plot([])))
     assert decide(book, 0, here, _free_everywhere, SPACING, MIN_MOVE) == Done()
+
+
+def test_reached_radius_m_is_how_near_a_node_explores_a_target() -> None:
+    """``explore.reached_radius_m``: a target this near a node is explored; a smaller radius leaves it open."""
+    here = Pose2D(0.0, 0.0, 0.0)
+    walls = _plot([])  # sees nothing beyond: only the radius can explore a target
+    target = (0.3, 0.0)
+    book = _book((here, walls))
+    assert book.explored(target, None)  # 0.3 m <= the default 0.40 m
+    small = FrontierBook(dataclasses.replace(ExploreParams(), reached_radius_m=0.2), RobotModel().radius_m, 2.0)
+    small.add_stop(here, walls, [])
+    assert not small.explored(target, None)
+
+
+def test_seen_beyond_m_is_how_far_past_a_target_a_view_must_see_floor() -> None:
+    """``explore.seen_beyond_m``: a boundary at least this far beyond the target explores it; nearer does not."""
+    here = Pose2D(0.0, 0.0, 0.0)
+    plot = _plot([])
+    plot.ranges_m[np.abs(plot.angles_rad) < math.radians(5.0)] = 1.5  # floor ahead ends 1.5 m out
+    target = (0.9, 0.0)
+    book = _book((here, plot))
+    assert book.explored(target, None)  # 0.9 + 0.5 <= 1.5
+    strict = FrontierBook(dataclasses.replace(ExploreParams(), seen_beyond_m=0.7), RobotModel().radius_m, 2.0)
+    strict.add_stop(here, plot, [])
+    assert not strict.explored(target, None)  # 0.9 + 0.7 > 1.5
