@@ -32,7 +32,7 @@ from rich.table import Table
 
 from imgnav.errors import ExitCode
 
-from .options import JsonFlag, ParamsFile, Policy
+from .options import JsonFlag, ParamsFile, Policy, robot_model
 from .perception import _params
 from .render import err, print_json
 
@@ -112,13 +112,12 @@ def drive_command(
     """Explore, go to a node or an image's place, or home, live over the serial driver, recording to MCAP."""
     from rich.live import Live
 
-    from imgnav.adapters.config_files import load_calibration, load_robot_profile
+    from imgnav.adapters.config_files import load_calibration
     from imgnav.api.drive import DriveRequest, drive
     from imgnav.control.explore import ExplorePolicy
-    from imgnav.robot import RobotModel
 
     _check_usage(action, target, map_file)
-    profile = load_robot_profile(robot) if robot is not None else RobotModel()
+    profile = robot_model(robot)
     request = DriveRequest(port, camera, load_calibration(calib), profile, action.value, map_file, record, max_stops,
                            ExplorePolicy(policy), _params(params), target, marker)  # fmt: skip
     with Live(_panel(None), console=err, refresh_per_second=4, transient=True) as live:

@@ -58,16 +58,14 @@ def segment_command(
     json: JsonFlag = False,
 ) -> None:
     """Per-frame and mean IoU, precision and recall; per-session (or per-clip) means. One job per session."""
-    from imgnav.adapters.config_files import load_robot_profile
     from imgnav.api.batch import executor_for
     from imgnav.api.evaluate import eval_segment_images, eval_segment_sessions
     from imgnav.api.perception import SegmentOptions
-    from imgnav.robot import RobotModel
 
     if adapt and method is not FloorMethod.LEARNED:
         msg = f"--adapt refines the learned floor only; drop it, or pass --method learned (got {method})"
         raise ConfigError(msg)
-    profile = load_robot_profile(robot) if robot is not None else RobotModel()
+    profile = robot_model(robot)
     options = SegmentOptions(method, _params(params), floor_views_only=not all_views, adapt=adapt, robot=profile)
     worst_out = worst_dir if worst else None
     if sessions:
@@ -100,12 +98,10 @@ def horizons_command(
     json: JsonFlag = False,
 ) -> None:
     """Range error (median absolute, relative within 3 m) and frontier precision/recall vs the truth."""
-    from imgnav.adapters.config_files import load_robot_profile
     from imgnav.api.evaluate import eval_horizons_session
     from imgnav.api.perception import HorizonOptions, SegmentOptions
-    from imgnav.robot import RobotModel
 
-    profile = load_robot_profile(robot) if robot is not None else RobotModel()
+    profile = robot_model(robot)
     options = HorizonOptions(profile, None, SegmentOptions(method, _params(params), floor_views_only=True))
     with frame_counter("eval") as tick:
         result = eval_horizons_session(session, options, near, tick)

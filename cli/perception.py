@@ -17,7 +17,7 @@ import typer
 from imgnav.params import FloorMethod, Params
 
 from .batch import counts_line, finish_batch, print_batch_summary
-from .options import Force, ImageTopic, Jobs, JsonFlag, ParamsFile
+from .options import Force, ImageTopic, Jobs, JsonFlag, ParamsFile, robot_model
 from .progress import progress_bar
 from .render import print_json
 
@@ -98,13 +98,12 @@ def horizons_command(
     json: JsonFlag = False,
 ) -> None:
     """Polar plot d(theta) per stop and its frontiers ([S08] II-B), as JSON and OUT/<input>/polar/STOP.png."""
-    from imgnav.adapters.config_files import load_calibration, load_robot_profile
+    from imgnav.adapters.config_files import load_calibration
     from imgnav.api.batch import executor_for
     from imgnav.api.perception import HorizonOptions, SegmentOptions
     from imgnav.api.perception_batch import horizons_batch
-    from imgnav.robot import RobotModel
 
-    profile = load_robot_profile(robot) if robot is not None else RobotModel()
+    profile = robot_model(robot)
     calibration = load_calibration(calib) if calib is not None else None
     seg = SegmentOptions(method, _params(params), independent=independent, floor_views_only=True, results_mcap=mcap)
     options = HorizonOptions(profile, calibration, seg)

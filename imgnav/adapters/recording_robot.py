@@ -24,7 +24,7 @@ from types import TracebackType
 from imgnav.adapters.mcap import ImageFormat, SessionWriter
 from imgnav.adapters.mcap.decoding import ChannelDecoders
 from imgnav.adapters.mcap.messages import string_from_msg
-from imgnav.adapters.mcap.scan import McapScan
+from imgnav.adapters.mcap.scan import McapScan, summary_topics
 from imgnav.errors import SessionError
 from imgnav.robot import Motion, Robot
 from imgnav.session import CameraCalibration, Frame, Pose2D
@@ -134,9 +134,12 @@ def read_journal(path: Path) -> tuple[list[StopRecord], list[AnchorRecord]]:
     Raises:
         SessionError: the file is missing or not MCAP, or a record is damaged.
     """
-    decoders = ChannelDecoders()
     stops: list[StopRecord] = []
     anchors: list[AnchorRecord] = []
+    topics = summary_topics(Path(path))
+    if topics is not None and STOP_TOPIC not in topics:  # most logs: the summary says so, no scan
+        return stops, anchors
+    decoders = ChannelDecoders()
     for schema, channel, message in McapScan(Path(path)):
         if channel.topic not in (STOP_TOPIC, ANCHOR_TOPIC):
             continue

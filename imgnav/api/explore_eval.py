@@ -18,7 +18,7 @@ from imgnav.adapters.frame_sources import InputFailure
 from imgnav.adapters.image_files import write_image
 from imgnav.adapters.map_store import map_info
 from imgnav.adapters.mcap import open_session
-from imgnav.adapters.recording_robot import command_bumped, read_commands
+from imgnav.adapters.recording_robot import command_bumped, read_commands, read_journal
 from imgnav.adapters.world_files import load_world
 from imgnav.api.replay import recorded_run
 from imgnav.errors import ExitCode, ImgnavError, InputError
@@ -151,12 +151,14 @@ def eval_explore_run(run: Path, world: str, floor: CoverageFloor, params: Params
     except InputError as err:
         raise type(err)(f"{run}: {err}") from err
     s = scored.score
-    stops, nodes, edges = scored.stops, scored.stops, None
-    if (replayed := recorded_run(run)) is not None:  # an exploration's stop log: the stops and map its robot made
-        graph = replayed.graph()
-        stops, nodes, edges = len(replayed.stops), len(graph.nodes), len(graph.edges)
+    records, anchors = read_journal(run)  # an exploration's stop log: the stops its robot made
+    stops = len(records) if records else scored.stops
+    nodes, edges = stops, None
     if map_file is not None:
         nodes, edges = map_file.nodes, map_file.edges
+    elif records and (replayed := recorded_run(run, (records, anchors))) is not None:  # ...and the map they make
+        graph = replayed.graph()
+        nodes, edges = len(graph.nodes), len(graph.edges)
     report = RunReport(run, world, meta.get("world", ""), meta.get("policy", ""), scored.frames, scored.floor_views,
                        stops, nodes, edges, s.travelled_m, s.collisions, s.coverage, s.coverage_reachable,
                        s.metres_to_target, s.target, map_file.path if map_file is not None else None)  # fmt: skip

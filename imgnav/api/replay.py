@@ -23,6 +23,7 @@ from imgnav.params import Params
 from imgnav.params_schema import params_from_dict
 from imgnav.robot import RobotModel
 from imgnav.robot.profile import model_from_dict
+from imgnav.session.journal import AnchorRecord, StopRecord
 
 PARAMS_KEY = "params_json"  # imgnav metadata: the run's resolved params
 ROBOT_KEY = "robot_json"  # ...and its robot model
@@ -49,8 +50,10 @@ class RecordedRun:
         return graph
 
 
-def recorded_run(path: Path) -> RecordedRun | None:
-    """The run recorded in ``path`` replayed, or None when the recording has no stop log.
+def recorded_run(path: Path, journal: tuple[list[StopRecord], list[AnchorRecord]] | None = None
+                 ) -> RecordedRun | None:  # fmt: skip
+    """The run recorded in ``path`` replayed, or None when the recording has no stop log (``journal``: its
+    stop and anchor logs, where the caller has read them already).
 
     Raises:
         SessionError: the file cannot be read, or a log record is damaged.
@@ -58,7 +61,7 @@ def recorded_run(path: Path) -> RecordedRun | None:
     """
     if Path(path).suffix.lower() != ".mcap":
         return None
-    records, anchors = read_journal(path)
+    records, anchors = read_journal(path) if journal is None else journal
     if not records:
         return None
     session = open_session(path)

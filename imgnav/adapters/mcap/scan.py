@@ -17,7 +17,9 @@ from typing import BinaryIO
 
 import zstandard
 from mcap.data_stream import ReadDataStream
+from mcap.exceptions import McapError
 from mcap.opcode import Opcode
+from mcap.reader import make_reader
 from mcap.records import (
     Attachment,
     Channel,
@@ -103,6 +105,17 @@ def _messages_in_prefix(compression: str, data: bytes) -> int:
         pos += 9 + length
         count += opcode == Opcode.MESSAGE
     return count
+
+
+def summary_topics(path: Path) -> frozenset[str] | None:
+    """The topics a log's summary section lists, read without scanning its chunks; None when the file
+    has no readable summary (truncated, or written without one): then only a scan can tell."""
+    try:
+        with Path(path).open("rb") as f:
+            summary = make_reader(f).get_summary()
+    except (OSError, McapError, ValueError, struct.error):
+        return None
+    return None if summary is None else frozenset(c.topic for c in summary.channels.values())
 
 
 class McapScan:
