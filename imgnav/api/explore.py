@@ -139,8 +139,8 @@ def explore_sim(request: ExploreRequest) -> ExploreReport:
     rng = np.random.default_rng(request.seed)
     recorder = None
     if request.record is not None:
-        meta = _record_metadata(request, request.robot.camera_height_m)
-        meta |= run_metadata(params_json(params), request.robot)  # its stops replay offline
+        meta = _record_metadata(request)
+        meta |= run_metadata(params_json(params), request.robot)  # its stops replay offline, eval reads its height
         recorder = RecordingRobot(sim, request.record, meta)
     robot: Robot = recorder if recorder is not None else sim
     try:
@@ -160,10 +160,11 @@ def explore_sim(request: ExploreRequest) -> ExploreReport:
                          note, params, record, recorder.frames if recorder is not None else 0, picture)  # fmt: skip
 
 
-def _record_metadata(request: ExploreRequest, camera_height_m: float) -> dict[str, str]:
-    """What ``eval explore RUN`` needs to know about a recorded run (MCAP metadata ``imgnav``)."""
+def _record_metadata(request: ExploreRequest) -> dict[str, str]:
+    """What ``eval explore RUN`` needs to know about a recorded run (MCAP metadata ``imgnav``), besides the
+    robot model (camera height included) and params that :func:`imgnav.api.replay.run_metadata` adds."""
     return {"world": request.world, "policy": str(request.policy), "seed": str(request.seed),
-            "camera_height_m": repr(camera_height_m), "source": "imgnav explore --sim"}  # fmt: skip
+            "source": "imgnav explore --sim"}  # fmt: skip
 
 
 def _save(result: ExploreResult, params: Params, request: ExploreRequest, output: Path) -> tuple[Path, str]:

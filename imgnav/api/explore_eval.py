@@ -11,6 +11,8 @@ of :mod:`imgnav.api.explore` share.
 from __future__ import annotations
 
 import dataclasses
+import json
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -20,7 +22,7 @@ from imgnav.adapters.map_store import map_info
 from imgnav.adapters.mcap import open_session
 from imgnav.adapters.recording_robot import command_bumped, read_commands, read_journal
 from imgnav.adapters.world_files import load_world
-from imgnav.api.replay import recorded_run
+from imgnav.api.replay import ROBOT_KEY, recorded_run
 from imgnav.errors import ExitCode, ImgnavError, InputError
 from imgnav.evaluation.explore import CoverageFloor, ExploreScore, coverage_floor, score_recording
 from imgnav.evaluation.explore_picture import draw_coverage
@@ -144,10 +146,10 @@ def eval_explore_run(run: Path, world: str, floor: CoverageFloor, params: Params
                "record one with 'imgnav explore --sim WORLD --record RUN.mcap'")  # fmt: skip
         raise InputError(msg)
     meta = session.metadata.get("imgnav", {})
+    height_m = _camera_height_m(meta, run)
     collisions = sum(command_bumped(text) for text in read_commands(run))
     try:
-        scored = score_recording(session.frames(), floor, _camera_height_m(meta, run), collisions, params.graph,
-                                 COVERAGE_TARGET)  # fmt: skip
+        scored = score_recording(session.frames(), floor, height_m, collisions, params.graph, COVERAGE_TARGET)
     except InputError as err:
         raise type(err)(f"{run}: {err}") from err
     s = scored.score
@@ -166,15 +168,41 @@ def eval_explore_run(run: Path, world: str, floor: CoverageFloor, params: Params
 
 
 def _camera_height_m(meta: dict[str, str], run: Path) -> float:
-    """The recorded camera height (``explore --record`` writes it), else the robot profile's default."""
+    """The camera height of the robot model the run was recorded with (metadata ``robot_json``), else the
+    robot profile's default.
+
+    Raises:
+        InputError: the robot model's JSON or the height is not readable (one line, naming ``run``).
+    """
+    if ROBOT_KEY in meta:
+        try:
+            robot = json.loads(meta[ROBOT_KEY])
+        except ValueError as err:
+            msg = f"{run}: metadata {ROBOT_KEY} is not JSON ({err}); record it again"
+            raise InputError(msg) from err
+        if not isinstance(robot, dict):
+            msg = f"{run}: metadata {ROBOT_KEY} is {type(robot).__name__}, not the robot model's table; record it again"
+            raise InputError(msg)
+        if "camera_height_m" in robot:
+            return _height(robot["camera_height_m"], f"{run}: metadata {ROBOT_KEY} camera_height_m")
+    # Recordings made before the robot model's JSON was the one place of the height kept it under its own
+    # key ("camera_height_m", a repr'd float); they still score with the height they were recorded with.
     text = meta.get("camera_height_m")
-    if text is None:
-        return RobotModel().camera_height_m
+    if text is not None:
+        return _height(text, f"{run}: metadata camera_height_m")
+    return RobotModel().camera_height_m
+
+
+def _height(value: object, what: str) -> float:
+    """``value`` (a JSON number, or the old key's text) as a camera height in metres."""
     try:
-        return float(text)
-    except ValueError as err:
-        msg = f"{run}: metadata camera_height_m is {text!r}, not a number of metres"
-        raise InputError(msg) from err
+        height = float(value) if isinstance(value, str | int | float) and not isinstance(value, bool) else math.nan
+    except ValueError:  # text that is no number
+        height = math.nan
+    if not (math.isfinite(height) and height > 0.0):
+        msg = f"{what} is {value!r}, not a positive number of metres"
+        raise InputError(msg)
+    return height
 
 
 def _eval_map(path: Path, world: str, floor: CoverageFloor,

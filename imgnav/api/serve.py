@@ -107,7 +107,8 @@ def serve_sim(request: ServeRequest, stop: threading.Event, on_ready: Callable[[
         server.server.shutdown()
         pty.close()
     s = server.server
-    gap = station_gap_m(robot.true_pose, world.station, robot.params.radius_m) if world.station is not None else None
+    radius_m = robot.params.body.radius_m
+    gap = station_gap_m(robot.true_pose, world.station, radius_m) if world.station is not None else None
     return ServeReport(s.executed, s.rejected, s.watchdog_stops, robot.travelled_m, server.stops, robot.true_pose,
                        gap)  # fmt: skip
 

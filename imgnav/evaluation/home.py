@@ -93,7 +93,7 @@ def sample_starts(world: World, region: tuple[float, float, float, float], count
         if len(out) == count:
             return out
         p = np.array([[rng.uniform(x0, x1), rng.uniform(y0, y1)]])
-        if distance_to_faces(scene.faces, p)[0] <= rp.radius_m + rp.safety_margin_m:
+        if distance_to_faces(scene.faces, p)[0] <= rp.body.radius_m + rp.safety_margin_m:
             continue
         if any(bool(inside_polygon(p, ob.polygon)[0]) for ob in solids):
             continue
@@ -117,7 +117,7 @@ def evaluate_homing(world: World, graph: MapGraph, localiser: Localiser, starts:
     for i, start in enumerate(starts):
         robot = SimRobot(world, start=start, seed=seed * 1000 + i, model=body)
         result = home(robot, graph, localiser, marker, params, robot.model)
-        gap = station_gap_m(robot.true_pose, world.station, robot.params.radius_m)
+        gap = station_gap_m(robot.true_pose, world.station, robot.params.body.radius_m)
         trials.append(HomeTrial(start, robot.true_pose, gap, gap <= SUCCESS_GAP_M, result.route,
                                 result.reached_station_node, result.docked, result.reason, robot.travelled_m,
                                 robot.collisions))  # fmt: skip

@@ -38,7 +38,7 @@ class RobotParams:
         wheel_scale_std: std of each wheel's systematic scale error (fraction), drawn once per robot.
         wheel_noise_std_per_sqrt_m: std of the random encoder error per sqrt(metre) of wheel travel.
         collision_step_m: spacing of the collision checks along a move.
-        safety_margin_m: extra clearance beyond ``radius_m`` that planners keep from faces.
+        safety_margin_m: extra clearance beyond ``body.radius_m`` that planners keep from faces.
     """
 
     body: RobotModel = field(default_factory=RobotModel)
@@ -57,31 +57,6 @@ class RobotParams:
             if not (math.isfinite(value) and value >= 0.0):
                 msg = f"RobotParams.{name} must be finite and >= 0, got {value!r}"
                 raise ConfigError(msg)
-
-    @property
-    def radius_m(self) -> float:
-        """The footprint disc's radius (the robot model's)."""
-        return self.body.radius_m
-
-    @property
-    def wheel_base_m(self) -> float:
-        return self.body.wheel_base_m
-
-    @property
-    def pan_min_rad(self) -> float:
-        return self.body.pan_min_rad
-
-    @property
-    def pan_max_rad(self) -> float:
-        return self.body.pan_max_rad
-
-    @property
-    def tilt_min_rad(self) -> float:
-        return self.body.tilt_min_rad
-
-    @property
-    def tilt_max_rad(self) -> float:
-        return self.body.tilt_max_rad
 
 
 @dataclass(frozen=True, slots=True)
@@ -194,7 +169,7 @@ def move(
     return replace(
         state,
         pose=advance(state.pose, driven_m),
-        odom=pose_from_wheels(state.odom, left_m, right_m, params.wheel_base_m),
+        odom=pose_from_wheels(state.odom, left_m, right_m, params.body.wheel_base_m),
         bumped=driven_m != distance_m,
         travelled_m=state.travelled_m + abs(driven_m),
     )
@@ -220,12 +195,12 @@ def turn(
     """
     del faces
     _check_finite("turn angle_rad", angle_rad)
-    arc_m = angle_rad * params.wheel_base_m / 2.0
+    arc_m = angle_rad * params.body.wheel_base_m / 2.0
     left_m, right_m = _measured_wheels(state, -arc_m, arc_m, params, rng)
     return replace(
         state,
         pose=rotate(state.pose, angle_rad),
-        odom=pose_from_wheels(state.odom, left_m, right_m, params.wheel_base_m),
+        odom=pose_from_wheels(state.odom, left_m, right_m, params.body.wheel_base_m),
         bumped=False,
     )
 
@@ -234,11 +209,11 @@ def point_head(state: RobotState, pan_rad: float, tilt_rad: float, params: Robot
     """Point the camera head; angles outside the head's limits are refused, never clamped.
 
     Raises:
-        InputError: an angle is not finite or lies outside ``params``' pan or tilt limits.
+        InputError: an angle is not finite or lies outside the robot model's (``params.body``) pan or tilt limits.
     """
     _check_finite("head angles", pan_rad, tilt_rad)
-    limits = [("pan", pan_rad, params.pan_min_rad, params.pan_max_rad)]
-    limits.append(("tilt", tilt_rad, params.tilt_min_rad, params.tilt_max_rad))
+    limits = [("pan", pan_rad, params.body.pan_min_rad, params.body.pan_max_rad)]
+    limits.append(("tilt", tilt_rad, params.body.tilt_min_rad, params.body.tilt_max_rad))
     for name, value, low, high in limits:
         if not low <= value <= high:
             msg = (
@@ -253,7 +228,7 @@ def point_head(state: RobotState, pan_rad: float, tilt_rad: float, params: Robot
 def _free_distance(pose: Pose2D, distance_m: float, faces: Faces, params: RobotParams) -> float:
     """How far the robot gets along a straight drive before its disc would collide."""
     along_m, points = path_points(pose, distance_m, params.collision_step_m)
-    hit = collides(faces, points, params.radius_m)
+    hit = collides(faces, points, params.body.radius_m)
     if not hit.any():
         return distance_m
     first = int(np.argmax(hit))

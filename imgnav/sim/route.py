@@ -57,9 +57,9 @@ def planned_pose(pose: Pose2D, commands: Iterable[Command]) -> Pose2D:
 
 
 def path_is_clear(pose: Pose2D, distance_m: float, faces: Faces, robot: RobotParams) -> bool:
-    """Whether a straight drive keeps ``radius_m + safety_margin_m`` from every face all the way."""
+    """Whether a straight drive keeps ``body.radius_m + safety_margin_m`` from every face all the way."""
     _, points = path_points(pose, distance_m, robot.collision_step_m)
-    return not bool(collides(faces, points, robot.radius_m + robot.safety_margin_m).any())
+    return not bool(collides(faces, points, robot.body.radius_m + robot.safety_margin_m).any())
 
 
 def random_walk(
@@ -69,7 +69,7 @@ def random_walk(
 
     With probability ``params.straight_probability`` go straight ``params.straight_m``, else turn
     ``params.turn_rad`` left or right with equal odds; "never into a wall": when the straight
-    drive's swept path would come closer than ``robot.radius_m + robot.safety_margin_m`` to a face,
+    drive's swept path would come closer than ``robot.body.radius_m + robot.safety_margin_m`` to a face,
     turn instead. The check uses the true pose, standing in for the robot's bumpers and sonar.
 
     Args:

@@ -97,8 +97,8 @@ def test_the_simulated_robot_is_built_from_the_model() -> None:
                       first_stop_pans_rad=(-1.5, 0.0, 1.5))
     sim = SimRobot(box_world(), model=body)
     assert sim.model is body
-    assert sim.params.radius_m == pytest.approx(0.30)
-    assert RobotParams(body=body).pan_max_rad == 2.0
+    assert sim.params.body.radius_m == pytest.approx(0.30)
+    assert RobotParams(body=body).body.pan_max_rad == 2.0
     low, high = sim.capture(0.0, body.floor_tilt_rad), SimRobot(box_world()).capture(0.0, body.floor_tilt_rad)
     assert low.truth is not None and high.truth is not None
     # a camera 0.9 m up sees more floor in the same tilted view than one at 0.4 m

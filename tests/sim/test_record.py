@@ -77,7 +77,7 @@ def test_floor_views_tilt_30_deg_and_the_panorama_is_level(frames: list[Frame]) 
         pans = sorted(f.head.pan_rad for f in pano if f.head is not None)
         assert len(set(pans)) == 8
         np.testing.assert_allclose(np.diff(pans), math.radians(45.0), atol=1e-9)
-        assert all(limits.pan_min_rad <= p <= limits.pan_max_rad for p in pans)
+        assert all(limits.body.pan_min_rad <= p <= limits.body.pan_max_rad for p in pans)
 
 
 def test_stamps_increase_and_every_frame_has_truth_and_odometry(frames: list[Frame]) -> None:

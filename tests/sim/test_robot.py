@@ -170,7 +170,7 @@ def test_driving_into_a_wall_stops_at_the_radius_and_bumps() -> None:
     state = move(state, 5.0, BOX, params, np.random.default_rng(4))
     assert state.bumped
     gap_m = 4.0 - state.pose.x_m
-    assert params.radius_m <= gap_m < params.radius_m + params.collision_step_m
+    assert params.body.radius_m <= gap_m < params.body.radius_m + params.collision_step_m
     assert state.travelled_m == pytest.approx(state.pose.x_m - 2.0)
     # the encoders saw only the travelled part (a few mm of noise, not the 3.2 m left over)
     assert state.odom.x_m == pytest.approx(state.pose.x_m, abs=0.05)
@@ -181,10 +181,10 @@ def test_driving_into_a_wall_stops_at_the_radius_and_bumps() -> None:
 def test_driving_into_an_obstacle_stops_outside_it() -> None:
     state = move(_robot(1.0, 2.0, 0.0), 3.0, BOX_WITH_CRATE, _QUIET, np.random.default_rng(0))
     assert state.bumped
-    assert state.pose.x_m == pytest.approx(2.5 - _QUIET.radius_m, abs=_QUIET.collision_step_m)
+    assert state.pose.x_m == pytest.approx(2.5 - _QUIET.body.radius_m, abs=_QUIET.collision_step_m)
     assert state.odom == state.pose
     point = np.array([[state.pose.x_m, state.pose.y_m]])
-    assert distance_to_faces(BOX_WITH_CRATE, point)[0] >= _QUIET.radius_m
+    assert distance_to_faces(BOX_WITH_CRATE, point)[0] >= _QUIET.body.radius_m
 
 
 def test_standing_inside_an_obstacle_counts_as_collision() -> None:
@@ -203,10 +203,10 @@ def test_standing_inside_an_obstacle_counts_as_collision() -> None:
 )
 def test_never_ends_inside_an_obstacle_or_a_wall(x: float, y: float, yaw: float, distance: float) -> None:
     start = np.array([[x, y]])
-    if collides(BOX_WITH_CRATE, start, _QUIET.radius_m)[0]:
+    if collides(BOX_WITH_CRATE, start, _QUIET.body.radius_m)[0]:
         return
     state = move(_robot(x, y, yaw), distance, BOX_WITH_CRATE, _QUIET, np.random.default_rng(0))
-    assert not collides(BOX_WITH_CRATE, np.array([[state.pose.x_m, state.pose.y_m]]), _QUIET.radius_m)[0]
+    assert not collides(BOX_WITH_CRATE, np.array([[state.pose.x_m, state.pose.y_m]]), _QUIET.body.radius_m)[0]
 
 
 def test_turning_against_a_wall_never_collides() -> None:
