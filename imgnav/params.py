@@ -153,21 +153,19 @@ class ExploreParams:
     """
 
     max_stops: int = 400  # the run ends after this many stops (nodes)
-    max_distance_m: float = 400.0  # ...or after driving this far
-    clearance_m: float = 0.10  # kept beyond the radius from the measured range d(theta) along a drive
-    reached_radius_m: float = 0.40  # a frontier whose target has a node this near is explored
-    seen_beyond_m: float = 0.50  # ...or whose target a later view sees free at least this far beyond it
-    seen_beyond_open_m: float = 0.50  # ...this far when that view is free as far as it sees (no boundary beyond)
-    min_move_m: float = 0.10  # a drive towards a frontier shorter than this: the frontier is blocked
-    back_off_m: float = 0.10  # after a bump, reverse this far
-    route_weights: str = "s08"  # [S08] II-D: backtrack over the travel-time weights
-    look_ahead: bool = False  # after turning to a frontier, a floor view straight ahead re-checks the free range
-    open_view_frontiers: bool = True  # frontiers also along open views inside split intervals (detect_frontiers)
-    locate_legs: bool = True  # an odometry route's leg starts with one P3P look at its end node ([S08] II-D)
-    anchor_arrivals: bool = True  # a route arriving at a node puts the pose there (imgnav.control.anchor)
-    visual_heading: bool = False  # after a drive, the essential matrix's turn between the stops replaces the wheels'
-    visual_heading_min_inliers: int = 60  # ...when its view pairs have this many inliers
+    max_distance_m: float = 400.0  # ...or after driving this far (the simulator's true distance, else odometry)
+    clearance_m: float = 0.10  # kept beyond the radius from the measured range d(theta) along a drive; a bump
+    # backs off this far (the body touched: back to the clearance the drive should have kept)
+    reached_radius_m: float = 0.40  # a frontier whose target has a node this near is explored (the stops' 0.5 m
+    # spacing less the odometry's drift over a step)
+    seen_beyond_m: float = 0.50  # ...or whose target a later view sees free at least this far beyond it (a stop's
+    # spacing: the next stop would see no more); a view free as far as it sees, this far inside its reach
+    min_move_m: float = 0.10  # a displacement shorter than this is no move: a drive towards a frontier this short
+    # means the frontier is blocked, and a stop this near a place is made at that place (a revisit)
     backtrack: str = "odometry"  # how a backtracking route is driven: "odometry" (go-to-pose) or "servo" ([S08] II-D)
+    visual_heading: bool = False  # after a drive, the essential matrix's turn between the stops replaces the wheels'
+    # (when the edge has graph.loop_min_inliers inliers, [S08]'s "strong match"); off: in the lab the narrow
+    # view pairs' yaw is often worse than the wheels' (docs/exploration.md)
 
 
 @dataclass(frozen=True, slots=True)
@@ -175,22 +173,16 @@ class GuardParams:
     """The guarded drive (:mod:`imgnav.control.drive_check`): every check a drive into the floor the robot
     believes free makes before and while it moves, besides the clearance and bump handling of
     :class:`ExploreParams`. Not from a paper: [S08] drives the measured range; these catch what the
-    colours miss (an obstacle of the floor's colours, one too near the body for the floor views)."""
+    colours miss (an obstacle of the floor's colours, one too near the body for the floor views; the
+    robot model's ``near_tilt_rad`` views see the body's own band)."""
 
     check: bool = True  # a drive creeps creep_m, looks again, and the two views' parallax finds obstacles
-    creep_m: float = 0.10  # ...the check's baseline (half the drive when that is shorter)
-    near_tilt_rad: float = math.radians(55.0)  # ...on a step into the unknown (a frontier step, a route's
-    # side-step) a second pair of views this steep sees the body's own band (floor from 0.08 m; the floor tilt's
-    # views start 0.34 m ahead, so an obstacle nearer than that is seen only by this pair); 0: off
-    colour_before_creep: bool = True  # ...on a step into the unknown, no creep when the floor colours of the
-    # view before it end inside the creep (the creep itself must not reach what the colours bound)
-    near_on_routes: bool = True  # ...and on a route's legs too (drift may bring a leg near a corner)
+    creep_m: float = 0.10  # ...the check's baseline (half the drive when that is shorter): the shortest move that
+    # counts as one (explore.min_move_m), so that the look's parallax is as large as a drive allows soonest
     back_within_rad: float = math.radians(60.0)  # ...the creep goes back along the move that brought the
     # robot there, over floor just driven, when the drive turned off it by back_from_rad to this (negative:
     # always forwards: after a turn towards a near wall, forwards may be unseen floor; back is driven floor)
     back_from_rad: float = math.radians(15.0)  # ...less: straight on, into the band the last check saw
-    back_before_turn: bool = True  # ...a frontier step backs before it turns, camera panned to the drive:
-    # no turn of the check's own (turning away and back cost up to 2 deg of heading); route legs as above
     seen_obstacle_stops: int = 2  # a check's obstacle points bound later drives like felt bumps, for the decisions
     # of this many stops (the stop the drive that saw them led to, and the one it left); 0: off
 
@@ -215,13 +207,13 @@ class ParallaxParams:
     window_px: int = 9  # local normalised cross-correlation window
     shift_px: int = 1  # each correlation is the best over the warp shifted this far along x or y (odometry slack)
     min_std: float = 2.0  # grey-level std a window needs to count as textured
-    align_min_std: float = 6.0  # ...and to take part in the heading search
+    strong_std: float = 6.0  # ...and this to take part in the heading search, or to show a point off the ground
     min_epipolar_share: float = 0.15  # ...and whose gradient runs this much along its epipolar line (not texture all
     # hypotheses match alike: lines parallel to the motion)
     on_ncc: float = 0.7  # on the ground: the ground plane's correlation reaches this...
     on_margin: float = 0.2  # ...beating a wall at the boundary and the plane at infinity by this much
     off_ncc: float = 0.4  # off the ground: a window the ground plane explains worse than this...
-    off_min_std: float = 6.0  # ...with at least this grey-level std (fainter texture's correlation is noise)
+    # ...with at least strong_std grey-level std (fainter texture's correlation is noise)
     off_sweep_m: tuple[float, ...] = (0.3, 0.45, 0.7, 1.1)  # ...that a vertical plane this far (or a rival) fits better
     region_gap_m: float = 0.15  # the region tested starts this far beyond each column's floor boundary...
     region_max_range_m: float = 1.6  # ...and ends at this ground range

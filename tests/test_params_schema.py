@@ -70,7 +70,18 @@ def test_load_params_file(tmp_path: Path) -> None:
 
 def test_the_drive_checks_have_their_own_table() -> None:
     """The guarded drive's checks live in [guard]; an [explore] key of theirs says where it went."""
-    p = params_from_dict({"guard": {"creep_m": 0.2, "near_tilt_deg": 45}}, "x")
-    assert p.guard.creep_m == 0.2 and p.guard.near_tilt_rad == pytest.approx(math.radians(45.0))
+    p = params_from_dict({"guard": {"creep_m": 0.2, "back_from_deg": 10}}, "x")
+    assert p.guard.creep_m == 0.2 and p.guard.back_from_rad == pytest.approx(math.radians(10.0))
+    with pytest.raises(ConfigError, match=r"'guard\.near_tilt_deg' describes the robot"):
+        params_from_dict({"guard": {"near_tilt_deg": 45}}, "x")
     with pytest.raises(ConfigError, match=r"'explore\.check_creep_m' is now 'guard\.creep_m'"):
         params_from_dict({"explore": {"check_creep_m": 0.2}}, "x")
+
+
+@pytest.mark.parametrize(("stage", "key"), [("explore", "look_ahead"), ("explore", "back_off_m"),
+                                            ("explore", "route_weights"), ("guard", "colour_before_creep"),
+                                            ("guard", "near_on_routes"), ("parallax", "off_min_std"),
+                                            ("explore", "check_back_before_turn")])  # fmt: skip
+def test_a_removed_exploration_knob_says_what_it_is_now(stage: str, key: str) -> None:
+    with pytest.raises(ConfigError, match=rf"'{stage}\.{key}' was removed: .+; delete the key"):
+        params_from_dict({stage: {key: 1}}, "p.toml")

@@ -23,15 +23,15 @@ from imgnav.robot import Motion, Robot
 from imgnav.session import CameraCalibration, Frame, Pose2D
 
 _IDENTITY = Pose2D(0.0, 0.0, 0.0)
-_HERE_M = 0.02  # the robot stands where its last move ended (a turn in place shifts the odometry a little)
-_STRAIGHT_RAD = math.radians(2.0)  # ...and faces as it drove: a move from there goes straight on
+HERE_M = 0.02  # the robot stands where its last move ended (a turn in place shifts the odometry a little)
+STRAIGHT_RAD = math.radians(2.0)  # ...and faces as it drove (turned less than this): a move from there goes straight on
 
 
 def _straight_on(move: tuple[Pose2D, Pose2D], start: Pose2D) -> bool:
     """Whether a move from ``start`` goes straight on from ``move``: from where it ended, facing as it did."""
     b, along = move[1], math.atan2(move[1].y_m - move[0].y_m, move[1].x_m - move[0].x_m)
     turned = abs(math.remainder(start.yaw_rad - along, math.tau))
-    return math.hypot(start.x_m - b.x_m, start.y_m - b.y_m) < _HERE_M and turned < _STRAIGHT_RAD
+    return math.hypot(start.x_m - b.x_m, start.y_m - b.y_m) < HERE_M and turned < STRAIGHT_RAD
 
 
 def _inverse(pose: Pose2D) -> Pose2D:
@@ -88,7 +88,7 @@ class AnchoredRobot:
             self.last_move = (last[0] if last else start, now)
         else:  # backing along it (a check's creep) shortens it; backing elsewhere, or past its start, ends it
             left = -1.0 if last is None else math.hypot(last[1].x_m - last[0].x_m, last[1].y_m - last[0].y_m)
-            self.last_move = (last[0], now) if last is not None and left > -distance_m + _HERE_M else None
+            self.last_move = (last[0], now) if last is not None and left > -distance_m + HERE_M else None
         return Motion(self._mapped(motion.odom), motion.bumped)
 
     def turn_since_move(self, within_rad: float, length_m: float) -> float | None:
@@ -99,7 +99,7 @@ class AnchoredRobot:
             return None
         (a, b), now = self.last_move, self.robot.odometry()
         turned = math.remainder(now.yaw_rad - math.atan2(b.y_m - a.y_m, b.x_m - a.x_m), math.tau)
-        ended_here = math.hypot(now.x_m - b.x_m, now.y_m - b.y_m) < _HERE_M
+        ended_here = math.hypot(now.x_m - b.x_m, now.y_m - b.y_m) < HERE_M
         if ended_here and math.hypot(b.x_m - a.x_m, b.y_m - a.y_m) >= length_m and abs(turned) <= within_rad:
             return turned
         return None
@@ -120,4 +120,4 @@ def moved(frame: Frame, change: Pose2D) -> Frame:
     return frame if frame.odom is None else dataclasses.replace(frame, odom=compose(change, frame.odom))
 
 
-__all__ = ["AnchoredRobot", "moved"]
+__all__ = ["STRAIGHT_RAD", "AnchoredRobot", "moved"]

@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 
 from imgnav.control.explore_frontier import Point, free_distance_m, near_range_m, seen_range_m
 from imgnav.control.servo_geometry import compose
-from imgnav.params import Params
+from imgnav.params import GuardParams, Params
 from imgnav.perception.floor import FloorModel, segment_floor
 from imgnav.perception.horizon import polar_from_mask
 from imgnav.perception.parallax import ground_evidence, obstacle_point
@@ -55,14 +55,13 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, body: Ro
                 creep_m: float, unknown: bool = False, back_turn_rad: float | None = None) -> CheckResult:  # fmt: skip
     """Look along the heading, creep ``creep_m``, look again: how far the rest of a ``distance_m`` drive is free.
 
-    The looks are a floor view (the robot model's ``floor_tilt_rad``) and, with ``guard.near_tilt_rad``,
-    a steeper one (on a step into the unknown; on a route's leg too with
-    ``guard.near_on_routes``, since the odometry's drift may bring the leg's line that near a
-    corner): the floor view's nearest floor lies about 0.34 m ahead, inside which a bookcase's corner
-    beside the body shows only as books, of the floor's colours; the steep pair sees from 0.08 m. A
+    The looks are a floor view (the robot model's ``floor_tilt_rad``) and, unless the model's
+    ``near_tilt_rad`` is 0, a steeper one (on route legs too, since the odometry's drift may bring a
+    leg's line near a corner): the floor view's nearest floor lies ahead of the body (0.34 m for the
+    default robot), and an obstacle nearer than that is seen only by the steep pair (from 0.08 m). A
     steep view with no texture in the band is no evidence (a plain floor looks so too). On a step into
-    the unknown with ``guard.colour_before_creep``, the level view before the creep bounds
-    the creep itself: where its floor colours end inside the creep, nothing is crept (free 0).
+    the unknown the level view before the creep bounds the creep itself: where its floor colours end
+    inside the creep, nothing is crept (free 0): the creep must not reach what the colours bound.
 
     Args:
         robot: the robot, turned to the drive's heading.
@@ -87,10 +86,10 @@ def check_drive(robot: Robot, model: FloorModel | None, params: Params, body: Ro
         view's floor colours end in the drive's band; with the obstacle points that cut it, which a
         later drive keeps clear of (:meth:`imgnav.control.explore_run.ExploreRun.allowed_m`).
     """
-    e, tilts = params.explore, _tilts(params, body, unknown)
+    e, tilts = params.explore, _tilts(body)
     before, start = [robot.capture(0.0, tilt) for tilt in tilts], robot.odometry()
     half = body.radius_m + e.clearance_m
-    if unknown and model is not None and params.guard.colour_before_creep and back_turn_rad is None:
+    if unknown and model is not None and back_turn_rad is None:
         calib = before[0].calibration or robot.calibration
         mask = segment_floor(before[0].image, model, params.floor).mask
         if colour_free_m(mask, calib, HeadAngles(0.0, tilts[0]), body, params) - half < creep_m:
@@ -135,7 +134,7 @@ def check_drive_before_turn(robot: Robot, model: FloorModel | None, params: Para
     Returns:
         As :func:`check_drive`, the rest of the drive measured from where the robot stands after it.
     """
-    tilts = _tilts(params, body, unknown)
+    tilts = _tilts(body)
     before, start = [robot.capture(turn_rad, tilt) for tilt in tilts], robot.odometry()
     if robot.move(-creep_m).bumped:
         return CheckResult(0.0, -creep_m, True, tuple(before))
@@ -150,12 +149,17 @@ def check_drive_before_turn(robot: Robot, model: FloorModel | None, params: Para
     return CheckResult(free, distance_m - rest, False, (*before, *now), tuple(points), creep_m)
 
 
-def _tilts(params: Params, body: RobotModel, unknown: bool) -> tuple[float, ...]:
-    """A check's view tilts: the floor tilt, and the steep one on a step into the unknown (on route legs too
-    with ``guard.near_on_routes``)."""
-    cap, e = body, params.guard
-    steep = (unknown or e.near_on_routes) and e.near_tilt_rad > 0.0
-    return (cap.floor_tilt_rad, e.near_tilt_rad) if steep else (cap.floor_tilt_rad,)
+def creep_back(turn_rad: float, guard: GuardParams) -> bool:
+    """Whether a check creeps back along the move that brought the robot where it stands, for a drive turned
+    ``turn_rad`` off that move: from ``guard.back_from_rad`` (less: straight on, into the band the last check
+    saw) to ``back_within_rad`` (more: the line back leads away from the drive's band)."""
+    return guard.back_from_rad <= abs(turn_rad) <= guard.back_within_rad
+
+
+def _tilts(body: RobotModel) -> tuple[float, ...]:
+    """A check's view tilts: the robot model's floor tilt, and its steep near tilt unless that is 0."""
+    near = body.near_tilt_rad
+    return (body.floor_tilt_rad, near) if near > 0.0 else (body.floor_tilt_rad,)
 
 
 def _judge(robot: Robot, model: FloorModel | None, params: Params, body: RobotModel,
@@ -211,4 +215,4 @@ def colour_free_m(mask: NDArray[np.bool_], calib: CameraCalibration, head: HeadA
     return free_distance_m(polar, bearing_rad, half, seen_range_m(*sight), near_range_m(*sight))
 
 
-__all__ = ["CheckResult", "DriveCheck", "check_drive", "check_drive_before_turn", "colour_free_m"]
+__all__ = ["CheckResult", "DriveCheck", "check_drive", "check_drive_before_turn", "colour_free_m", "creep_back"]

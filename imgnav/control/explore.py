@@ -23,7 +23,17 @@ import numpy as np
 
 from imgnav.control.anchor import AnchoredRobot
 from imgnav.control.explore_frontier import TrackedFrontier
-from imgnav.control.explore_policy import Backtrack, Blocked, DriveTo, FreeM, block, decide, step_at
+from imgnav.control.explore_policy import (
+    Backtrack,
+    Blocked,
+    DriveTo,
+    FreeM,
+    backtrack_route,
+    block,
+    decide,
+    limit,
+    step_at,
+)
 from imgnav.control.explore_route import (
     FOLLOWERS,
     RouteFollower,
@@ -32,7 +42,6 @@ from imgnav.control.explore_route import (
     servo_route,
 )
 from imgnav.control.explore_run import (
-    SAME_PLACE_M,
     ExploreEnd,
     ExplorePolicy,
     ExploreResult,
@@ -41,17 +50,13 @@ from imgnav.control.explore_run import (
     Journal,
 )
 from imgnav.control.servo_geometry import wrap
-from imgnav.errors import ConfigError, NoRouteError
-from imgnav.graph.model import MapGraph
-from imgnav.graph.plan import Planner, Route
+from imgnav.errors import ConfigError
 from imgnav.params import Params
 from imgnav.robot import Robot, RobotModel
 from imgnav.session import Pose2D
 
 log = logging.getLogger(__name__)
 OnStop = Callable[[ExploreStop, int], None]  # each stop as it is made, with the frontiers still open
-MAX_LEG_FAILURES = 2  # a driven leg a route failed on this many times is planned over only when nothing else
-# leads where the robot must go (a corridor's chain of legs has no way round), and never after twice as many
 
 
 def _free(run: ExploreRun, here: ExploreStop) -> FreeM:
@@ -80,17 +85,13 @@ def _drive_at(run: ExploreRun, here: ExploreStop, intent: DriveTo) -> ExploreSto
     log.debug("node %d: drive %.2f m at the frontier at %+.0f deg", here.node, step, math.degrees(bearing))
     e, g = run.params.explore, run.params.guard
     at_stop, creep = run.robot.odometry(), min(g.creep_m, step / 2.0)
-    early = run.check_before_turn(step, creep, bearing) if g.check and not e.look_ahead else None
+    early = run.check_before_turn(step, creep, bearing) if g.check else None
     if early is not None and early.free_m < min(e.min_move_m, step - early.crept_m - 1e-3):
         log.debug("node %d: the check before the turn sees the way blocked (%.2f m free)", here.node, early.free_m)
         run.move(run.ahead_of(at_stop))  # blocked, not turned: the next frontier's check may back before its turn too
         block(frontier, here.node)
         return None
     run.robot.turn(bearing)
-    if e.look_ahead:
-        step = min(step, run.look_ahead())
-        if step < e.min_move_m:
-            return None
     if g.check:
         seen = early if early is not None else run.check(step, creep)
         rest, step = step - seen.crept_m, seen.free_m
@@ -107,7 +108,7 @@ def _backtrack(run: ExploreRun, here: ExploreStop, follower: RouteFollower, targ
                ) -> ExploreStop | None:  # fmt: skip
     """Plan to the nearest of ``targets`` (nodes with open frontiers) and go there; the stop made on arrival,
     or None."""
-    route = _plan(run, here.node, list(targets))
+    route = backtrack_route(run.graph, run.driven, run.leg_failures, here.node, list(targets))
     log.debug("node %d: backtrack %s", here.node, "over no route" if route is None else f"along {route.nodes}")
     if route is None:  # no node an open frontier leads from is reachable over driven legs
         if (moved := _straight_at_nearest(run, here)) is not None:
@@ -122,7 +123,7 @@ def _backtrack(run: ExploreRun, here: ExploreStop, follower: RouteFollower, targ
     run.collisions += int(outcome.bumped)
     if outcome.bumped:  # the follower backed off straight after the bump: the contact lies ahead of it
         pose, sign = run.robot.odometry(), outcome.bump_sign
-        ahead = sign * run.params.explore.back_off_m
+        ahead = sign * run.params.explore.clearance_m
         run.felt(Pose2D(pose.x_m + ahead * math.cos(pose.yaw_rad), pose.y_m + ahead * math.sin(pose.yaw_rad),
                         pose.yaw_rad), sign)  # fmt: skip
     if not outcome.reached:
@@ -132,8 +133,7 @@ def _backtrack(run: ExploreRun, here: ExploreStop, follower: RouteFollower, targ
             run.leg_failures[key] = run.leg_failures.get(key, 0) + 1
         log.debug("route %s broken off (leg %s)", route.nodes, outcome.failed_leg)
         return _stop_where_broken_off(run, route.nodes)
-    if run.params.explore.anchor_arrivals:
-        _anchor_at(run, route.target, outcome.heading_drift_rad)
+    _anchor_at(run, route.target, outcome.heading_drift_rad)
     pending = [f for f in run.book.frontiers if f.open and f.node == route.target]
     if pending:
         pending[0].open = False  # the destination: on arrival it leaves the list, the new stop re-detects it
@@ -167,18 +167,6 @@ def _straight_at_nearest(run: ExploreRun, here: ExploreStop) -> ExploreStop | No
     return None
 
 
-def _plan(run: ExploreRun, node: int, targets: list[int]) -> Route | None:
-    """The route over driven legs to the nearest of ``targets``, legs failed on twice only when nothing else
-    leads there; None when none does."""
-    for tries in (MAX_LEG_FAILURES, 2 * MAX_LEG_FAILURES):
-        legs = {k: e for k, e in run.graph.edges.items() if k in run.driven and run.leg_failures.get(k, 0) < tries}
-        try:
-            return Planner(MapGraph(run.graph.nodes, legs), run.params.explore.route_weights).route(node, targets)
-        except NoRouteError:
-            continue
-    return None
-
-
 def _anchor_at(run: ExploreRun, node: int, heading_drift_rad: float | None) -> None:
     """A route arrived at ``node``: the robot stands where it was made, facing as the route last measured
     (its odometry heading plus the measured drift; unmeasured, as the odometry says)."""
@@ -190,13 +178,13 @@ def _anchor_at(run: ExploreRun, node: int, heading_drift_rad: float | None) -> N
 def _stop_where_broken_off(run: ExploreRun, nodes: Sequence[int]) -> ExploreStop:
     """The stop a route that broke off makes, linked to the nearest of its ``nodes``.
 
-    Within ``SAME_PLACE_M`` of that node's place it is a revisit (no drive between them); farther (a
+    Within ``explore.min_move_m`` of that node's place it is a revisit (no drive between them); farther (a
     leg broken off halfway, a side-step) the way back to the node is a driven leg, and the next route
     drives it first. Taken for a revisit, the next route's first leg would start from the node's
     place, and the robot would drive it beside its true line by as much as it stands off that place.
     """
     nearest = _nearest(run, nodes)
-    return run.stop(nearest, same_place=_distance_to(run, nearest) <= SAME_PLACE_M)
+    return run.stop(nearest, same_place=_distance_to(run, nearest) <= run.params.explore.min_move_m)
 
 
 def _nearest(run: ExploreRun, nodes: Sequence[int]) -> int:
@@ -277,7 +265,7 @@ def explore(robot: Robot, params: Params | None = None, policy: ExplorePolicy = 
     while here is not None:
         if on_stop is not None:
             on_stop(here, sum(f.open for f in run.book.frontiers))
-        if (reason := run.limit()) is not None:
+        if (reason := limit(len(run.stops), run.travelled_m, p.explore)) is not None:
             log.info("exploration ends: %s after %d stops", reason, len(run.stops))
             return run.result(reason, chosen)
         if chosen is ExplorePolicy.FRONTIER:

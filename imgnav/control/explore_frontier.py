@@ -219,7 +219,7 @@ class FrontierBook:
         """A node lies within ``reached_radius_m`` of ``target``, or a stop (all, or just ``only``) sees past it.
 
         Seeing past means a boundary ``seen_beyond_m`` beyond the target; a view free as far as it sees
-        (inf) shows only its reach beyond, and counts when the target lies ``seen_beyond_open_m`` inside it
+        (inf) shows only its reach beyond, and counts when the target lies ``seen_beyond_m`` inside it
         (a corridor's mouth seen from 1.5 m back does not explore the cross corridor beyond it).
         A frontier whose stop measured the floor ending at ``boundary`` (the point, and its distance
         from that stop) is seen past only from a stop at least as near that point: the nearer view
@@ -238,7 +238,7 @@ class FrontierBook:
             if dist + self.params.seen_beyond_m <= self.seen_m:
                 r = range_at(self.polars[i], math.atan2(dy, dx) - pose.yaw_rad)
                 if r >= self.seen_m:  # free as far as the view sees: only the view's reach lies beyond
-                    if dist + self.params.seen_beyond_open_m <= self.seen_m:
+                    if dist + self.params.seen_beyond_m <= self.seen_m:
                         return True
                 elif r >= dist + self.params.seen_beyond_m:  # NaN (unseen) compares False
                     return True

@@ -11,6 +11,9 @@ obstacle points it keeps), and says what to do next:
 * :class:`Backtrack`: no open frontier leads on from here; the nodes one does lead on from;
 * :class:`Done`: no open frontier anywhere.
 
+Beside the intent: :func:`limit` (the run's limits) and :func:`backtrack_route` (the route a
+:class:`Backtrack` follows, over the legs driven).
+
 The guarded motion (checks, creeps, backing off) and the loop that acts on an intent live in
 :mod:`imgnav.control.explore`.
 """
@@ -22,9 +25,18 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from imgnav.control.explore_frontier import FrontierBook, TrackedFrontier
+from imgnav.control.explore_records import ExploreEnd
+from imgnav.errors import NoRouteError
+from imgnav.graph.model import MapGraph
+from imgnav.graph.plan import Planner, Route
+from imgnav.params import ExploreParams
 from imgnav.session import Pose2D
 
-MAX_BLOCKED = 3  # a frontier the robot was blocked towards from this many nodes is given up
+MAX_BLOCKED = 3  # a frontier the robot was blocked towards from this many nodes is given up (one blocked way
+# may be the odometry's drift or a false obstacle point; three nodes that agree are the floor's shape)
+MAX_LEG_FAILURES = 2  # a driven leg a route failed on this many times is planned over only when nothing else
+# leads where the robot must go (once may be the drift: a corridor's chain of legs has no way round), and never
+# after twice as many
 
 FreeM = Callable[[float], float]  # bearing (the stop's frame) -> metres the robot may drive along it
 
@@ -103,5 +115,31 @@ def decide(book: FrontierBook, node: int, pose: Pose2D, free_m: FreeM, spacing_m
     return Backtrack(targets) if targets else Done()
 
 
-__all__ = ["MAX_BLOCKED", "Backtrack", "Blocked", "Done", "DriveTo", "FreeM", "Intent", "block", "decide",
-           "nearest_heading", "step_at"]
+def limit(stops: int, travelled_m: float, params: ExploreParams) -> ExploreEnd | None:
+    """The limit a run of ``stops`` stops that has driven ``travelled_m`` has reached, if any."""
+    if stops >= params.max_stops:
+        return ExploreEnd.MAX_STOPS
+    if travelled_m >= params.max_distance_m:
+        return ExploreEnd.MAX_DISTANCE
+    return None
+
+
+Leg = tuple[int, int]  # (smaller node id, larger)
+
+
+def backtrack_route(graph: MapGraph, driven: set[Leg], failures: dict[Leg, int], node: int,
+                    targets: list[int]) -> Route | None:  # fmt: skip
+    """The route over driven legs from ``node`` to the nearest of ``targets`` ([S08] II-D travel time); a leg
+    failed on ``MAX_LEG_FAILURES`` times only when nothing else leads there, never one failed on twice that;
+    None when none does."""
+    for tries in (MAX_LEG_FAILURES, 2 * MAX_LEG_FAILURES):
+        legs = {k: e for k, e in graph.edges.items() if k in driven and failures.get(k, 0) < tries}
+        try:
+            return Planner(MapGraph(graph.nodes, legs)).route(node, targets)
+        except NoRouteError:
+            continue
+    return None
+
+
+__all__ = ["MAX_BLOCKED", "MAX_LEG_FAILURES", "Backtrack", "Blocked", "Done", "DriveTo", "FreeM", "Intent", "Leg",
+           "backtrack_route", "block", "decide", "limit", "nearest_heading", "step_at"]

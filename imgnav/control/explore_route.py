@@ -57,11 +57,11 @@ def follow_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Pa
     from where the robot stands, taken to be a. Turned towards b, the robot measures its heading's
     drift since a was made (:func:`heading_drift_rad`, one view matched to a's panorama; after the
     turn, whose own drift is the largest part) and turns that much less; without a measurement the
-    last one is kept. With ``explore.locate_legs`` one P3P look at b's views (:func:`_locate`) then
-    gives the way to b itself, which takes out the sideways drift too. A leg in
+    last one is kept. One P3P look at b's views (:func:`_locate`, [S08] II-D) then gives the way to b
+    itself, which takes out the sideways drift too. A leg in
     ``same_place`` (either order) is not driven: its two nodes were made at one place, and their
     stored poses differ by the odometry's drift between the visits, not by a motion. Moves are at
-    most ``capture.stop_spacing_m``; on a bump it backs off ``explore.back_off_m`` and gives up.
+    most ``capture.stop_spacing_m``; on a bump it backs off ``explore.clearance_m`` and gives up.
     With ``check``, each move first creeps and looks (:func:`imgnav.control.drive_check.check_drive`):
     an obstacle standing more than ``explore.clearance_m`` into the move ends the route there (the
     odometry's drift has brought the leg too near something), unless a side-step finds a way
@@ -79,7 +79,7 @@ def follow_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Pa
     """
     step, driven, drift, measured_any = params.capture.stop_spacing_m, 0.0, 0.0, False
     extract = SiftExtractor(params.features)
-    servo = Servo(graph, extract, params) if params.explore.locate_legs else None
+    servo = Servo(graph, extract, params)
     for start, node in pairwise(route):
         a, b = graph.nodes[start].odom, graph.nodes[node].odom
         if a is None or b is None or (start, node) in same_place or (node, start) in same_place:
@@ -89,11 +89,11 @@ def follow_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Pa
             continue
         bearing = math.atan2(b.y_m - a.y_m, b.x_m - a.x_m)
         robot.turn(wrap(bearing - robot.odometry().yaw_rad - drift))
-        measured = heading_drift_rad(robot, graph, start, extract, params.features)  # the turn drifted too
+        measured = heading_drift_rad(robot, graph, start, extract, params)  # the turn drifted too
         if measured is not None:
             drift, measured_any = measured, True
             robot.turn(wrap(bearing - robot.odometry().yaw_rad - drift))
-        if servo is not None and (fix := _locate(robot, servo, node, (a, b), drift, params)) is not None:
+        if (fix := _locate(robot, servo, node, (a, b), drift, params)) is not None:
             turn, distance, drift = fix
             measured_any = True
             robot.turn(turn)
@@ -105,7 +105,7 @@ def follow_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Pa
             if detours:  # side-stepped off the leg's line: aim at its end again
                 now = robot.odometry()
                 robot.turn(wrap(math.atan2(end[1] - now.y_m, end[0] - now.x_m) - now.yaw_rad))
-                if (remaining := _distance_to(robot, end)) <= _ARRIVED_M:
+                if (remaining := _distance_to(robot, end)) <= params.explore.clearance_m / 2.0:  # (still clear)
                     break
             move = min(step, remaining)
             remaining -= move
@@ -131,16 +131,19 @@ def follow_route(robot: Robot, graph: MapGraph, route: Sequence[int], params: Pa
                 bumped, sign = robot.move(move).bumped, 1.0
                 driven += move
             if bumped:
-                robot.move(-sign * params.explore.back_off_m)
-                return RouteOutcome(False, True, driven + params.explore.back_off_m, (start, node), bump_sign=sign)
+                robot.move(-sign * params.explore.clearance_m)
+                return RouteOutcome(False, True, driven + params.explore.clearance_m, (start, node), bump_sign=sign)
     return RouteOutcome(True, False, driven, heading_drift_rad=drift if measured_any else None)
 
 
-_ARRIVED_M = 0.05  # a leg's end this near is reached
-MAX_CORRECTION_M = 1.0  # a located pose this far from the odometry's belief is a wrong P3P solution
-MAX_DETOURS = 2  # a leg found blocked is side-stepped at most this often
-_DETOUR_TURNS_RAD = tuple(math.radians(a) for a in (25.0, -25.0, 50.0, -50.0))
-_DETOUR_M = 0.2  # ...this far, the first way the check finds free
+MAX_CORRECTION_M = 1.0  # a located pose this far from the odometry's belief is a wrong P3P solution (two legs'
+# drift is centimetres; a P3P solution on the wrong view's points lands metres off)
+MAX_DETOURS = 2  # a leg found blocked is side-stepped at most this often (then the route breaks off and the
+# explorer plans anew: more side-steps wander off the driven legs the route relies on)
+DETOUR_TURNS_RAD = tuple(math.radians(a) for a in (25.0, -25.0, 50.0, -50.0))  # ...turned this far off the leg,
+# either way, nearest first: half and all of the split width of a frontier's interval (60 deg, [S08] II-B)
+DETOUR_M = 0.2  # ...and this far, the first way the check finds free: about the body's half width, so that the
+# line on to the leg's end passes beside what blocked it
 
 
 def _locate(robot: Robot, servo: Servo, node: int, leg: tuple[Pose2D, Pose2D], drift: float, params: Params
@@ -172,7 +175,7 @@ def _distance_to(robot: Robot, point: tuple[float, float]) -> float:
 
 
 def _detour(robot: Robot, check: DriveCheck, params: Params) -> tuple[float, bool, float]:
-    """Side-step a blocked leg: turn 25 deg either way, then 50, and drive ``_DETOUR_M`` the first way
+    """Side-step a blocked leg: turn 25 deg either way, then 50, and drive ``DETOUR_M`` the first way
     the check finds free (each look creeps half the usual and, found blocked, backs out again).
 
     Returns:
@@ -180,20 +183,20 @@ def _detour(robot: Robot, check: DriveCheck, params: Params) -> tuple[float, boo
         did); whether it bumped (0; it has backed off), driving forwards (+1) or creeping backwards (-1).
     """
     creep, turned, driven = params.guard.creep_m / 2.0, 0.0, 0.0
-    for turn in _DETOUR_TURNS_RAD:
+    for turn in DETOUR_TURNS_RAD:
         robot.turn(turn - turned)
         turned = turn
-        seen = check(_DETOUR_M + creep, creep, unknown=True)  # off the leg: a step into the unknown
+        seen = check(DETOUR_M + creep, creep, unknown=True)  # off the leg: a step into the unknown
         driven += abs(seen.crept_m) + 2.0 * seen.backed_m
         if seen.bumped:
-            robot.move(-seen.bump_sign * params.explore.back_off_m)
-            return driven + params.explore.back_off_m, False, seen.bump_sign
-        moved = _DETOUR_M if seen.free_m >= _DETOUR_M else -seen.crept_m  # the way found, or back out
+            robot.move(-seen.bump_sign * params.explore.clearance_m)
+            return driven + params.explore.clearance_m, False, seen.bump_sign
+        moved = DETOUR_M if seen.free_m >= DETOUR_M else -seen.crept_m  # the way found, or back out
         driven += abs(moved)
         if robot.move(moved).bumped:
             sign = math.copysign(1.0, moved)
-            robot.move(-sign * params.explore.back_off_m)
-            return driven + params.explore.back_off_m, False, sign
+            robot.move(-sign * params.explore.clearance_m)
+            return driven + params.explore.clearance_m, False, sign
         if moved > 0.0:
             return driven, True, 0.0
     robot.turn(-turned)

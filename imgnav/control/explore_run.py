@@ -11,8 +11,8 @@ import dataclasses
 import logging
 import math
 
-from imgnav.control.anchor import AnchoredRobot, moved
-from imgnav.control.drive_check import CheckResult, check_drive, check_drive_before_turn, colour_free_m
+from imgnav.control.anchor import STRAIGHT_RAD, AnchoredRobot, moved
+from imgnav.control.drive_check import CheckResult, check_drive, check_drive_before_turn, creep_back
 from imgnav.control.explore_frontier import (
     FrontierBook,
     Point,
@@ -33,15 +33,11 @@ from imgnav.control.servo_geometry import compose, wrap
 from imgnav.graph.build import SequenceBuilder, Stop
 from imgnav.graph.model import EdgeKind, MapGraph, PoseSource
 from imgnav.params import Params
-from imgnav.perception.floor import FloorModel, segment_floor
+from imgnav.perception.floor import FloorModel
 from imgnav.perception.stop import Observation, moved_observation, observe
 from imgnav.robot import RobotModel
-from imgnav.session import Frame, HeadAngles, Pose2D
+from imgnav.session import Frame, Pose2D
 from imgnav.session.journal import IDENTITY, StopRecord
-
-SAME_PLACE_M = 0.10  # a stop this near a place is made there: a route broken off this near a node's place is a
-# revisit (explore._stop_where_broken_off), a stop this near the one before is at no new place (ExploreRun.obstacles)
-_STILL_RAD = math.radians(2.0)  # a robot turned less than this since its last move still faces as it drove
 
 log = logging.getLogger(__name__)
 
@@ -64,7 +60,7 @@ class ExploreRun:
         self.collisions = 0
         self.contacts: list[Point] = []  # odometry-frame points where the bump sensor fired
         self.seen: list[tuple[int, Point]] = []  # odometry-frame obstacle points drive checks saw, with places then
-        self.places = 0  # stops made so far at a new place (SAME_PLACE_M or more from the stop before)
+        self.places = 0  # stops made so far at a new place (explore.min_move_m or more from the stop before)
         self.looks: list[Frame] = []  # the drive checks' views since the last stop
         self.stuck = False  # it gave up open frontiers no driven leg led to
 
@@ -95,7 +91,7 @@ class ExploreRun:
             if same_place:
                 self.same_place.add(key)
         new_place = previous is None or math.hypot(obs.odom.x_m - previous.odom.x_m,
-                                                   obs.odom.y_m - previous.odom.y_m) >= SAME_PLACE_M  # fmt: skip
+                                                   obs.odom.y_m - previous.odom.y_m) >= self.params.explore.min_move_m
         self.places += int(new_place)
         record = ExploreStop(node, obs, self.travelled_m, opened, tuple(self.looks))
         o = obs.odom
@@ -112,7 +108,7 @@ class ExploreRun:
         """After a drive from ``came_from``, the heading as the two panoramas' essential matrix turns it.
 
         The sequence builder related the new node to the one it was driven from ([S08] II-C); an
-        essential-matrix yaw with ``explore.visual_heading_min_inliers`` inliers replaces the wheels'
+        essential-matrix yaw with ``graph.loop_min_inliers`` inliers ([S08] II-C's strong match) replaces the wheels'
         turn since then (the pose stays where the odometry put it), and the stop, its node and its
         frames move to the re-anchored frame. Returns the observation and the change of frame (identity: none).
         """
@@ -120,7 +116,7 @@ class ExploreRun:
         previous, here = self.graph.nodes[came_from].odom, self.graph.nodes[node].odom
         if edge is None or edge.source is not PoseSource.ESSENTIAL or previous is None or here is None:
             return obs, IDENTITY
-        if edge.inliers < self.params.explore.visual_heading_min_inliers:
+        if edge.inliers < self.params.graph.loop_min_inliers:
             return obs, IDENTITY
         turn = edge.pose.yaw_rad if edge.a == came_from else -edge.pose.yaw_rad
         change = self.robot.anchor(Pose2D(here.x_m, here.y_m, wrap(previous.yaw_rad + turn)))
@@ -137,24 +133,16 @@ class ExploreRun:
 
     def bumped(self, pose: Pose2D, sign: float) -> None:
         """A motion (forwards, ``sign`` +1, or backwards, -1) the bump sensor stopped at ``pose``: count it,
-        remember the contact, back off."""
+        remember the contact, back off the clearance."""
         self.collisions += 1
         self.felt(pose, sign)
-        self.robot.move(-sign * self.params.explore.back_off_m)
-        self.odometry_m += self.params.explore.back_off_m
+        self.robot.move(-sign * self.params.explore.clearance_m)
+        self.odometry_m += self.params.explore.clearance_m
 
     def felt(self, pose: Pose2D, sign: float) -> None:
         """Remember a bump at ``pose`` (driving forwards, ``sign`` +1, or backwards, -1): the body's edge there."""
         reach = sign * self.body.radius_m
         self.contacts.append((pose.x_m + reach * math.cos(pose.yaw_rad), pose.y_m + reach * math.sin(pose.yaw_rad)))
-
-    def limit(self) -> ExploreEnd | None:
-        e = self.params.explore
-        if len(self.stops) >= e.max_stops:
-            return ExploreEnd.MAX_STOPS
-        if self.travelled_m >= e.max_distance_m:
-            return ExploreEnd.MAX_DISTANCE
-        return None
 
     def allowed_m(self, observation: Observation, bearing_rad: float) -> float:
         """How far a drive along ``bearing_rad`` (the stop's frame) may go: free range less radius and clearance.
@@ -176,7 +164,7 @@ class ExploreRun:
 
     def obstacles(self) -> list[Point]:
         """What bounds a drive besides the plot: every felt bump, and the obstacle points the drive checks saw
-        since the stop before this one (``guard.seen_obstacle_stops``; a stop within ``SAME_PLACE_M`` of
+        since the stop before this one (``guard.seen_obstacle_stops``; a stop within ``explore.min_move_m`` of
         the one before, where a route broke off, counts as none: revisits at one place must not age away an
         obstacle a check saw there, or the robot creeps into it on the next try).
 
@@ -187,21 +175,6 @@ class ExploreRun:
         """
         recent = self.places - self.params.guard.seen_obstacle_stops + 1
         return self.contacts + [point for made, point in self.seen if made >= recent]
-
-    def look_ahead(self) -> float:
-        """Look straight along the drive (a floor view at pan 0) and return how far it is free.
-
-        The stop's floor views saw the drive's direction at some pan, often near an image edge;
-        a view centred on it, segmented with the carried model, catches an obstacle they missed.
-        """
-        tilt = self.body.floor_tilt_rad
-        frame = self.robot.capture(0.0, tilt)
-        result = segment_floor(frame.image, self.model, self.params.floor)
-        if result.blocked:
-            return 0.0
-        calib = frame.calibration or self.robot.calibration
-        free = colour_free_m(result.mask, calib, HeadAngles(0.0, tilt), self.body, self.params)
-        return free - self.book.clearance_m
 
     def check(self, distance_m: float, creep_m: float) -> CheckResult:
         """:func:`check_drive` with the run's floor model; a bump while creeping is a collision like any."""
@@ -215,13 +188,12 @@ class ExploreRun:
         return result
 
     def check_before_turn(self, distance_m: float, creep_m: float, turn_rad: float) -> CheckResult | None:
-        """A frontier step's check before it turns ``turn_rad`` (:func:`check_drive_before_turn`), where
-        ``guard.back_before_turn`` and the robot drove straight here, has not turned since, and turns
-        ``back_from_rad`` to ``back_within_rad``; else None (the step turns, then checks)."""
+        """A frontier step's check before it turns ``turn_rad`` (:func:`check_drive_before_turn`), where the robot
+        drove straight here, has not turned since, and turns ``back_from_rad`` to ``back_within_rad``; else None
+        (the step turns, then checks). No turn of the check's own: turning away and back costs heading."""
         g = self.params.guard
-        turned = self.robot.turn_since_move(g.back_within_rad, creep_m) if g.back_before_turn else None
-        if turned is None or abs(turned) > _STILL_RAD or not g.back_from_rad <= abs(turn_rad) <= \
-                g.back_within_rad:  # fmt: skip
+        turned = self.robot.turn_since_move(g.back_within_rad, creep_m)
+        if turned is None or abs(turned) > STRAIGHT_RAD or not creep_back(turn_rad, g):
             return None
         return self._booked(self._kept(check_drive_before_turn(self.robot, self.model, self.params,
                                                                self.body, distance_m, creep_m, turn_rad,
@@ -247,7 +219,7 @@ class ExploreRun:
         ``back_within_rad`` since."""
         g = self.params.guard
         back = self.robot.turn_since_move(g.back_within_rad, creep_m)
-        back = None if back is None or abs(back) < g.back_from_rad else back
+        back = back if back is not None and creep_back(back, g) else None
         return self._kept(check_drive(self.robot, self.model, self.params, self.body, distance_m, creep_m,
                                       unknown, back))  # fmt: skip
 
@@ -271,4 +243,4 @@ class ExploreRun:
         return ExploreResult(self.graph, tuple(self.stops), self.travelled_m, self.collisions, reason, policy)
 
 
-__all__ = ["SAME_PLACE_M", "ExploreEnd", "ExplorePolicy", "ExploreResult", "ExploreRun", "ExploreStop", "Journal"]
+__all__ = ["ExploreEnd", "ExplorePolicy", "ExploreResult", "ExploreRun", "ExploreStop", "Journal"]

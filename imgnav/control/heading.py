@@ -19,16 +19,16 @@ import numpy as np
 from imgnav.control.servo_geometry import wrap
 from imgnav.graph.features import SiftExtractor, descriptor_matrix, ratio_matches
 from imgnav.graph.model import Features, MapGraph
-from imgnav.params import FeatureParams
+from imgnav.params import Params
 from imgnav.robot import Robot
 from imgnav.session import CameraCalibration
 from imgnav.session.calibration import normalised_from_pixels
 
-MIN_MATCHES = 15  # fewer ratio-test matches: no measurement
-MAX_SPREAD_RAD = math.radians(3.0)  # the matches' bearing differences must agree this well (median absolute deviation)
+MAX_SPREAD_RAD = math.radians(3.0)  # the matches' bearing differences must agree this well (median absolute
+# deviation): a few times the bearing noise of a keypoint (0.2 deg a pixel at 320 px), far below a wrong match's
 
 
-def heading_drift_rad(robot: Robot, graph: MapGraph, node: int, extract: SiftExtractor, features: FeatureParams,
+def heading_drift_rad(robot: Robot, graph: MapGraph, node: int, extract: SiftExtractor, params: Params,
                       pan_limit_rad: float = math.radians(170.0)) -> float | None:  # fmt: skip
     """(true turn - odometry turn) since the robot stood at ``node``, or None when it cannot be measured.
 
@@ -40,7 +40,8 @@ def heading_drift_rad(robot: Robot, graph: MapGraph, node: int, extract: SiftExt
         graph: the map; the node's views carry their pans and SIFT features, the node its odometry pose.
         node: the node's id.
         extract: SIFT (the map's parameters).
-        features: ratio test and RootSIFT settings.
+        params: the ratio test and RootSIFT settings (``features``); a view matched by fewer than
+            ``localise.min_score`` matches ([M07] Eq. 4's "not localised") gives no measurement.
         pan_limit_rad: the head's pan range (+-).
     """
     stored = graph.nodes[node]
@@ -56,17 +57,23 @@ def heading_drift_rad(robot: Robot, graph: MapGraph, node: int, extract: SiftExt
     calib = frame.calibration or robot.calibration
     now = extract(frame.image)
     then = stored.views[k].features
+    features = params.features
     matches = ratio_matches(descriptor_matrix(now, features.root_sift), descriptor_matrix(then, features.root_sift),
                             features.ratio)  # fmt: skip
-    if len(matches) < MIN_MATCHES:
+    if len(matches) < params.localise.min_score:
         return None
     b_now = pans[k] + _bearings(now, matches[:, 0], calib)
     b_then = stored.views[k].pan_rad + _bearings(then, matches[:, 1], calib)
-    turns = np.array([wrap(float(t)) for t in b_then - b_now])
+    turn = agreed_turn_rad(b_then - b_now)
+    return None if turn is None else wrap(turn - odom_turn)
+
+
+def agreed_turn_rad(differences_rad: np.ndarray) -> float | None:
+    """The turn a view's matches agree on: the median of their bearing differences (then - now), or None when
+    they spread more than ``MAX_SPREAD_RAD`` (median absolute deviation): too many wrong matches to trust."""
+    turns = np.array([wrap(float(t)) for t in differences_rad])
     turn = float(np.median(turns))
-    if float(np.median(np.abs(turns - turn))) > MAX_SPREAD_RAD:
-        return None
-    return wrap(turn - odom_turn)
+    return None if float(np.median(np.abs(turns - turn))) > MAX_SPREAD_RAD else turn
 
 
 def _bearings(features: Features, index: np.ndarray, calib: CameraCalibration) -> np.ndarray:
@@ -75,4 +82,4 @@ def _bearings(features: Features, index: np.ndarray, calib: CameraCalibration) -
     return np.arctan2(-xy[:, 0], 1.0)
 
 
-__all__ = ["heading_drift_rad"]
+__all__ = ["MAX_SPREAD_RAD", "agreed_turn_rad", "heading_drift_rad"]

@@ -113,8 +113,8 @@ def detect_frontiers(polar: PolarRange, params: FrontierParams, heading_rad: flo
     ``open_views`` (not in [S08]) a split interval also yields a frontier along each
     run of "free as far as seen" samples at least c wide that neither half's median falls in: a
     corridor going on straight ahead of a wide-open view, which the halves (at +-c either side, at
-    their finite ranges) would hide. Exploration asks for them
-    (``ExploreParams.open_view_frontiers``); the perception commands and their evaluation keep [S08]'s.
+    their finite ranges) would hide. A stop's observation (:func:`imgnav.perception.stop.observe`, which
+    exploration drives by) asks for them; the frontier evaluation against ground truth keeps [S08]'s.
 
     Args:
         polar: the plot, ascending bearings (``angle_increment_rad`` > 0), robot frame.

@@ -116,7 +116,7 @@ def ground_evidence(image_now: NDArray[np.uint8], image_before: NDArray[np.uint8
     ground = rays * np.where(below, camera_height_m / np.maximum(-rays[:, 2], 1e-3), _FAR_M)[:, None]
     ground[:, 2] = np.where(below, 0.0, ground[:, 2] + camera_height_m)
     std = _local_std(now, params.window_px)
-    align = floor_mask & (std >= params.align_min_std)
+    align = floor_mask & (std >= params.strong_std)
     correction = _best_heading(now, before, ground, motion, calib, head_before, camera_height_m, align, params)
     moved = Pose2D(motion.x_m, motion.y_m, motion.yaw_rad + correction)
     warp_ground = _warp(before, ground, moved, calib, head_before, camera_height_m, shape)
@@ -145,7 +145,7 @@ def ground_evidence(image_now: NDArray[np.uint8], image_before: NDArray[np.uint8
         sweep[:, 2] += camera_height_m
         warp_sweep = _warp(before, sweep, moved, calib, head_before, camera_height_m, shape)
         rival = np.maximum(rival, np.where(warp_sweep >= 0.0, _tolerant_ncc(now, warp_sweep, k, t), -1.0))
-    off = valid & (std >= params.off_min_std) & (ncc_ground < params.off_ncc) & (rival >= ncc_ground + params.on_margin)
+    off = valid & (std >= params.strong_std) & (ncc_ground < params.off_ncc) & (rival >= ncc_ground + params.on_margin)
     off &= cv2.blur(off.astype(np.float32), (5, 5)) >= 0.3  # clustered: a lone misfit is noise
     return GroundEvidence(on=on, off=off, textured=textured, busy=busy, ranges=ranges,
                           heading_correction_rad=correction)

@@ -116,7 +116,7 @@ def observe(look: Look, odom: Pose2D, calibration: CameraCalibration, model: Flo
         for frame, mask, pan in zip(floor_views, masks, pans, strict=True)
     )  # fmt: skip
     polar = merge_polar(list(plots), params.horizon)
-    frontiers = tuple(detect_frontiers(polar, params.frontier, 0.0, params.explore.open_view_frontiers))
+    frontiers = tuple(detect_frontiers(polar, params.frontier, 0.0, open_views=True))  # (what exploration drives to)
     views = _looked(look, body.panorama_pans_rad, 0.0)[0] if panorama else ()
     return Observation(odom, polar, frontiers, floor_views, views, learned, masks, plots, tuple(results)), model
 

@@ -24,6 +24,8 @@ class RobotModel:
     Attributes:
         camera_height_m: height h of the camera centre above the floor ([S08] Eq. d = h cot(beta + phi)).
         floor_tilt_rad: tilt beta of the floor views (down positive) ([S08] Fig. 3).
+        near_tilt_rad: tilt of the drive checks' second, steeper views, which see the band just ahead of
+            the body that the floor views miss (0: no such views).
         floor_pans_rad: pans alpha of a stop's floor views, left positive: they cover the front.
         first_stop_pans_rad: the first stop's floor views all round (within the head's pan range),
             so what lies behind the start is a frontier too.
@@ -37,6 +39,7 @@ class RobotModel:
 
     camera_height_m: float = 0.40
     floor_tilt_rad: float = math.radians(30.0)
+    near_tilt_rad: float = math.radians(55.0)
     floor_pans_rad: tuple[float, ...] = _deg(-50.0, 0.0, 50.0)
     first_stop_pans_rad: tuple[float, ...] = _deg(-165.0, -110.0, -55.0, 0.0, 55.0, 110.0, 165.0)
     panorama_pans: int = 8
@@ -61,6 +64,11 @@ class RobotModel:
             tilt_deg = math.degrees(self.floor_tilt_rad)
             msg = (f"robot profile: floor tilt {tilt_deg:.1f} deg lies outside the head's tilt range "
                    f"[{math.degrees(self.tilt_min_rad):.0f}, {math.degrees(self.tilt_max_rad):.0f}] deg")  # fmt: skip
+            raise CalibrationError(msg)
+        if self.near_tilt_rad != 0.0 and not (self.tilt_min_rad <= self.near_tilt_rad <= self.tilt_max_rad
+                                              and self.near_tilt_rad < math.pi / 2):  # fmt: skip
+            tilt_deg, low, high = (math.degrees(a) for a in (self.near_tilt_rad, self.tilt_min_rad, self.tilt_max_rad))
+            msg = f"robot profile: near tilt {tilt_deg:.1f} deg is outside the head tilt range [{low:.0f}, {high:.0f}]"
             raise CalibrationError(msg)
         if not self.floor_pans_rad:
             msg = "robot profile: floor_pans_deg must list at least one angle"

@@ -9,11 +9,11 @@ import pytest
 
 from imgnav.adapters.world_files import load_world
 from imgnav.control.anchor import AnchoredRobot
-from imgnav.control.drive_check import CheckResult, check_drive, check_drive_before_turn
+from imgnav.control.drive_check import CheckResult, check_drive, check_drive_before_turn, creep_back
 from imgnav.control.explore import ExplorePolicy, explore
 from imgnav.control.explore_route import follow_route
 from imgnav.control.explore_run import ExploreRun
-from imgnav.params import Params
+from imgnav.params import GuardParams, Params
 from imgnav.perception.floor import FloorModel, segment_floor
 from imgnav.session import Pose2D
 from imgnav.sim.sim_robot import SimRobot
@@ -83,9 +83,9 @@ def test_the_steep_pair_stops_a_drive_at_a_corner_too_near_for_the_floor_views(t
     # nearest floor (0.34 m), its cream books of the tiles' colours
     start = Pose2D(0.69, 2.09, math.radians(150.0))
     params = Params()
-    level = dataclasses.replace(params, guard=dataclasses.replace(params.guard, near_tilt_rad=0.0))
     robot = SimRobot(load_world("lab"), start=start, seed=0)
-    missed = check_drive(robot, tiles, level, robot.model, 0.5, 0.1, unknown=True)
+    level = dataclasses.replace(robot.model, near_tilt_rad=0.0)  # a robot model with no steep views
+    missed = check_drive(robot, tiles, params, level, 0.5, 0.1, unknown=True)
     gap = _true_gap_m(robot)
     assert not missed.bumped and missed.free_m > gap  # the premise: the floor views alone let it bump
     robot = SimRobot(load_world("lab"), start=start, seed=0)
@@ -97,9 +97,8 @@ def test_a_route_leg_s_check_takes_the_steep_pair_too(tiles: FloorModel) -> None
     # a route's leg (not a step into the unknown) at the same corner: the drift may bring a leg's line there
     start = Pose2D(0.69, 2.09, math.radians(150.0))
     params = Params()
-    off = dataclasses.replace(params, guard=dataclasses.replace(params.guard, near_on_routes=False))
     robot = SimRobot(load_world("lab"), start=start, seed=0)
-    missed = check_drive(robot, tiles, off, robot.model, 0.5, 0.1)
+    missed = check_drive(robot, tiles, params, dataclasses.replace(robot.model, near_tilt_rad=0.0), 0.5, 0.1)
     gap = _true_gap_m(robot)
     assert not missed.bumped and missed.free_m > gap and len(missed.views) == 2  # the premise: level views only
     robot = SimRobot(load_world("lab"), start=start, seed=0)
@@ -126,11 +125,21 @@ def test_a_step_whose_floor_colours_end_inside_the_creep_does_not_creep(oak: Flo
     assert clear.crept_m == 0.1 and clear.free_m > 0.35  # open floor: it creeps and looks as before
 
 
-def _backing(within_deg: float = 60.0, before_turn: bool = True) -> Params:
+def _backing(within_deg: float = 60.0) -> Params:
     """Parameters with the backing check (``guard.back_within_rad``, the default 60 deg; negative: off)."""
-    guard = dataclasses.replace(Params().guard, back_within_rad=math.radians(within_deg),
-                                back_before_turn=before_turn)  # fmt: skip
+    guard = dataclasses.replace(Params().guard, back_within_rad=math.radians(within_deg))
     return dataclasses.replace(Params(), guard=guard)
+
+
+def test_a_creep_goes_back_along_the_line_from_back_from_to_back_within() -> None:
+    """:func:`creep_back` in microseconds: each bound moves the band of turns for which a check backs."""
+    guard = GuardParams(back_from_rad=math.radians(15.0), back_within_rad=math.radians(60.0))
+    assert [creep_back(math.radians(a), guard) for a in (0, 10, 20, -40, 59, 70)] == [False, False, True, True,
+                                                                                       True, False]  # fmt: skip
+    wider = dataclasses.replace(guard, back_from_rad=math.radians(5.0), back_within_rad=math.radians(80.0))
+    assert [creep_back(math.radians(a), wider) for a in (0, 10, 70)] == [False, True, True]
+    never = dataclasses.replace(guard, back_within_rad=-1.0)  # negative: always forwards
+    assert not any(creep_back(math.radians(a), never) for a in (0, 20, 40))
 
 
 def _arrived(world: str, start: Pose2D, driven_m: float, turn_deg: float) -> tuple[SimRobot, AnchoredRobot]:
@@ -214,7 +223,6 @@ def test_the_check_backs_before_the_turn_only_straight_from_a_drive_and_turning_
                                                 (_backing(), 0.0, 10.0, False),
                                                 (_backing(), 0.0, 70.0, False),
                                                 (_backing(), 20.0, 20.0, False),  # turned already
-                                                (_backing(before_turn=False), 0.0, 40.0, False),
                                                 (_backing(-1.0), 0.0, 40.0, False),
                                                 (Params(), 0.0, 40.0, True)):  # (the default)  # fmt: skip
         sim, robot = _arrived("lab", Pose2D(5.0, 2.0, 0.0), 0.5, turned_deg)

@@ -176,7 +176,7 @@ def test_the_essential_matrix_s_turn_between_stops_keeps_the_heading_the_wheels_
 
 @pytest.mark.slow  # 8 s in the simulator; the policy tests check Backtrack and Done in ms
 def test_a_run_whose_open_frontiers_no_route_reaches_ends_no_route(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr("imgnav.control.explore._plan", lambda run, node, targets: None)  # no leg leads anywhere
+    monkeypatch.setattr("imgnav.control.explore.backtrack_route", lambda *_: None)  # no leg leads anywhere
     monkeypatch.setattr("imgnav.control.explore._straight_at_nearest", lambda run, here: None)  # nor a straight step
     robot = SimRobot(box_world(size_m=2.0), start=Pose2D(0.6, 1.0, 0.0), seed=0)
     result = explore(robot, _params(60), ExplorePolicy.FRONTIER, body=robot.model)
@@ -201,7 +201,7 @@ def test_a_route_broken_off_halfway_links_its_stop_by_a_driven_leg_not_a_revisit
 
 def test_with_no_route_to_an_open_frontier_the_robot_steps_straight_at_the_nearest(
         monkeypatch: pytest.MonkeyPatch) -> None:  # fmt: skip
-    monkeypatch.setattr("imgnav.control.explore._plan", lambda run, node, targets: None)  # no leg leads anywhere
+    monkeypatch.setattr("imgnav.control.explore.backtrack_route", lambda *_: None)  # no leg leads anywhere
     world = box_world(size_m=2.0)
 
     def run() -> tuple[int, float]:

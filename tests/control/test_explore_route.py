@@ -8,6 +8,7 @@ import math
 import pytest
 
 from imgnav.adapters.world_files import load_world
+from imgnav.control import explore_route
 from imgnav.control.explore import ExplorePolicy, explore
 from imgnav.control.explore_frontier import FrontierBook
 from imgnav.control.explore_route import follow_route
@@ -67,7 +68,7 @@ def test_the_heading_drift_since_a_node_is_measured_from_one_view(error_deg: flo
     last = len(result.graph.nodes) - 1  # the robot stands at its last node
     robot.turn(math.radians(30.0))
     robot.error_rad = math.radians(error_deg)  # the odometry now believes a turn of 30 + error
-    drift = heading_drift_rad(robot, result.graph, last, SiftExtractor(params.features), params.features)
+    drift = heading_drift_rad(robot, result.graph, last, SiftExtractor(params.features), params)
     assert drift is not None
     assert drift == pytest.approx(math.radians(-error_deg), abs=math.radians(1.0))
 
@@ -98,7 +99,7 @@ def test_the_heading_a_turn_drifts_is_measured_after_the_turn() -> None:
 
 
 @pytest.mark.parametrize("locate", [True, False])
-def test_a_look_at_each_legs_end_takes_out_the_sideways_drift(locate: bool) -> None:
+def test_a_look_at_each_legs_end_takes_out_the_sideways_drift(locate: bool, monkeypatch: pytest.MonkeyPatch) -> None:
     sim, robot, params, result = _short_run(3)
     before = sim.odometry()
     robot.turn(math.pi / 2.0)  # 0.3 m to the side of node 2, and the odometry never knew
@@ -107,7 +108,8 @@ def test_a_look_at_each_legs_end_takes_out_the_sideways_drift(locate: bool) -> N
     after = sim.odometry()
     robot.shift_xy = (before.x_m - after.x_m, before.y_m - after.y_m)
     robot.error_rad = before.yaw_rad - after.yaw_rad
-    params = dataclasses.replace(params, explore=dataclasses.replace(params.explore, locate_legs=locate))
+    if not locate:  # the look finds nothing (the premise: the odometry alone ends the leg off by the shift)
+        monkeypatch.setattr(explore_route, "_locate", lambda *_: None)
     outcome = follow_route(robot, result.graph, [2, 1], params)
     assert outcome.reached and not outcome.bumped
     error = _end_error_m(sim, result, 1)
@@ -144,11 +146,14 @@ def test_a_frontier_blocked_at_its_node_stays_open_for_a_node_that_sees_the_way_
 
 
 def test_a_view_free_as_far_as_it_sees_explores_only_targets_well_inside_its_reach() -> None:
-    params = ExploreParams(seen_beyond_m=0.5, seen_beyond_open_m=1.0)
+    params = ExploreParams(seen_beyond_m=0.5)
     book = FrontierBook(params, RobotModel().radius_m, seen_m=2.0)
     book.add_stop(Pose2D(0.0, 0.0, 0.0), _plot(math.inf), [])  # free as far as seen, all round
-    assert book.explored((0.9, 0.0), None)  # 1.0 m inside the reach: seen past
-    assert not book.explored((1.3, 0.0), None)  # a corridor's mouth 1.3 m off: what lies beyond is unseen
+    assert book.explored((1.4, 0.0), None)  # 0.6 m inside the reach: seen past
+    assert not book.explored((1.6, 0.0), None)  # a corridor's mouth 1.6 m off: what lies beyond is unseen
+    nearer = FrontierBook(ExploreParams(seen_beyond_m=0.8), RobotModel().radius_m, seen_m=2.0)
+    nearer.add_stop(Pose2D(0.0, 0.0, 0.0), _plot(math.inf), [])
+    assert not nearer.explored((1.4, 0.0), None)  # seen_beyond_m 0.8: 0.6 m inside is not enough
     book.add_stop(Pose2D(10.0, 0.0, 0.0), _plot(1.9), [])  # a boundary seen at 1.9 m
     assert book.explored((11.3, 0.0), None)  # 0.6 m short of a boundary that was seen: explored
     assert not book.explored((11.5, 0.0), None)  # 0.4 m short of it: not yet
