@@ -126,7 +126,7 @@ class ServoParams:
     candidate_views: int = 5  # waypoint views tried per look (best triangulated first)
     fused_views: int = 3  # a look takes the median pose of this many views' PnP poses
     max_bumps: int = 1  # bumps (the drive stopped by contact) before the servo ends blocked
-    back_off_m: float = 0.10  # after a bump, reverse this far (as ExploreParams.back_off_m)
+    back_off_m: float = 0.10  # after a bump, reverse this far (exploration backs off its clearance_m, also 0.10)
 
 
 @dataclass(frozen=True, slots=True)

@@ -20,6 +20,7 @@ from imgnav.adapters.mcap import ImageFormat, SessionWriter, TopicSelection
 from imgnav.api.batch_runner import JobRow
 from imgnav.api.replay import RecordedRun, recorded_run
 from imgnav.errors import ExitCode, ImgnavError
+from imgnav.graph.stops import StopGrouper
 from imgnav.params import Params
 from imgnav.perception.floor import FloorMethod, FloorModel, FloorResult, segment_floor
 from imgnav.perception.frontier import Frontier
@@ -173,22 +174,16 @@ class SessionStop:
     observation: Observation
 
 
-def _stop_key(frame: Frame) -> tuple[float, float, float] | None:
-    o = frame.odom
-    return None if o is None else (round(o.x_m, 3), round(o.y_m, 3), round(o.yaw_rad, 3))
-
-
 def _grouped(items: Iterator[SourcedFrame]) -> Iterator[list[SourcedFrame]]:
-    """Consecutive floor views of one source taken at one pose (same odometry); a frame without odometry alone."""
-    group: list[SourcedFrame] = []
+    """The floor views grouped into stops by the one stop rule (:class:`imgnav.graph.stops.StopGrouper`)."""
+    grouper, sources, pending = StopGrouper(), dict[str, int](), list[SourcedFrame]()
     for item in items:
-        key = _stop_key(item.frame)
-        if group and (item.source != group[0].source or key is None or key != _stop_key(group[0].frame)):
-            yield group
-            group = []
-        group.append(item)
-    if group:
-        yield group
+        if (done := grouper.push(item.frame, sources.setdefault(item.source, len(sources)))) is not None:
+            yield pending[: len(done.frames)]
+            del pending[: len(done.frames)]
+        pending.append(item)
+    if grouper.flush() is not None:
+        yield pending
 
 
 @dataclass(frozen=True, slots=True)
