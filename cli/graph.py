@@ -35,12 +35,15 @@ class ExportFormat(StrEnum):
 
 @app.command("build")
 def build_command(
-    runs: Annotated[list[Path], typer.Argument(help="MCAP sessions with zero-tilt panoramas.", show_default=False)],
+    runs: Annotated[list[Path], typer.Argument(help="MCAP sessions with zero-tilt panoramas, or folders of images "
+                                               "(each image a node, in name order).", show_default=False)],
     output: Annotated[Path, typer.Option("-o", "--output", help="The map file (HDF5).", show_default=False)],
     builder: Annotated[Builder, typer.Option("--builder", help="sequence ([S08]) or incremental ([M07]).")] = (
         Builder.SEQUENCE
     ),
     calib: Annotated[Path | None, typer.Option("--calib", help="Calibration for sessions without one.")] = None,
+    fov: Annotated[float | None, typer.Option("--fov", help="No calibration: take the camera for an ideal pinhole "
+                                              "of this horizontal field of view, degrees.", show_default=False)] = None,
     params: ParamsFile = None,
     robot: RobotFile = None,
     json: JsonFlag = False,
@@ -51,7 +54,7 @@ def build_command(
     from imgnav.api.graph import BuildOptions, build_map
 
     options = BuildOptions(builder.value, _params(params), load_calibration(calib) if calib is not None else None,
-                           robot_model(robot))
+                           robot_model(robot), fov)
     with frame_counter("graph build") as tick:
         report = build_map(expand_inputs(runs), output, options, on_frame=tick)
     if json:
@@ -62,11 +65,13 @@ def build_command(
           f"({report.frames_per_s:.1f} frames/s), {report.index_note} -> {report.output}")  # fmt: skip
     if report.replayed:
         print("an exploration's recording: its stop log replayed with the run's params and robot model")
+    if report.pose_note:
+        print(report.pose_note)
 
 
 def _plain_report(report: Any) -> dict[str, Any]:
     fields = ("output", "builder", "sessions", "frames", "stops", "nodes", "edges", "stations", "seconds", "index_note",
-              "replayed")
+              "replayed", "pose_note")
     plain = {name: getattr(report, name) for name in fields}
     plain["output"] = str(plain["output"])
     plain["frames_per_s"] = report.frames_per_s

@@ -14,12 +14,13 @@ from typing import Any
 import numpy as np
 
 from imgnav import __version__
+from imgnav.adapters.frame_sources import InputFailure, iter_inputs
 from imgnav.adapters.graph_export import export_graphml, export_json, export_mcap
 from imgnav.adapters.image_files import write_image
 from imgnav.adapters.map_store import load_map, save_map
 from imgnav.adapters.mcap import open_session
 from imgnav.api.replay import RecordedRun, recorded_run
-from imgnav.errors import CalibrationError, LocalisationError, MappingError
+from imgnav.errors import InputError, LocalisationError, MappingError
 from imgnav.graph.build import BUILDERS, BuildEvent, Stop, StopAssembler
 from imgnav.graph.chart import draw_growth
 from imgnav.graph.draw import draw_map
@@ -42,6 +43,7 @@ class BuildOptions:
     params: Params = field(default_factory=Params)
     calibration: CameraCalibration | None = None  # for sessions without CameraInfo
     robot: RobotModel = field(default_factory=RobotModel)  # the station marker id flags station nodes
+    fov_deg: float | None = None  # no calibration: an ideal pinhole of this horizontal field of view, degrees
 
 
 @dataclass(frozen=True, slots=True)
@@ -60,16 +62,29 @@ class BuildReport:
     events: tuple[BuildEvent, ...] = ()
     index_note: str = ""
     replayed: bool = False  # an exploration's recording: its stop log replayed with the run's params
+    pose_note: str = ""  # what the edges rest on when the views had no calibration or no odometry
 
     @property
     def frames_per_s(self) -> float:
         return self.frames / self.seconds if self.seconds > 0 else 0.0
 
 
+def _frames(run: Path) -> Iterator[Frame]:
+    """A session's frames, or a folder's (or one file's) images in name order: no head angles (each a level
+    view, its own stop), no odometry, no calibration."""
+    if run.suffix.lower() == ".mcap" and not run.is_dir():
+        yield from open_session(run).frames()
+        return
+    for item in iter_inputs([run]):
+        if isinstance(item, InputFailure):
+            raise InputError(item.message)
+        yield item.frame
+
+
 def _stops(runs: list[Path], counter: list[int], on_frame: OnFrame | None, params: Params) -> Iterator[Stop]:
     assembler = StopAssembler(params.graph)
     for source, run in enumerate(runs):
-        for frame in open_session(run).frames():
+        for frame in _frames(run):
             counter[0] += 1
             if on_frame is not None:
                 on_frame(frame.frame_id)
@@ -87,14 +102,14 @@ def build_graph(runs: list[Path], options: BuildOptions | None = None, on_frame:
 
     Raises:
         MappingError: unknown builder, or no panorama (zero-tilt) frames in the sessions.
-        CalibrationError: a session has no camera calibration and none was given.
         SessionError, DamagedSessionError: a session cannot be read.
     """
     opts = options or BuildOptions()
     if opts.builder not in BUILDERS:
         msg = f"unknown builder {opts.builder!r}; choose one of {', '.join(BUILDERS)}"
         raise MappingError(msg)
-    if len(runs) == 1 and opts.builder == "sequence" and (run := recorded_run(runs[0])) is not None:
+    if len(runs) == 1 and opts.builder == "sequence" and runs[0].suffix.lower() == ".mcap" and \
+            (run := recorded_run(runs[0])) is not None:  # fmt: skip
         return _replayed(run)
     params = opts.params
     graph = MapGraph(builder=opts.builder, sources=[str(r) for r in runs], params_json=params_json(params))
@@ -105,7 +120,10 @@ def build_graph(runs: list[Path], options: BuildOptions | None = None, on_frame:
     start = time.perf_counter()
     for stop in _stops(runs, counter, on_frame, params):
         stops += 1
-        _require_calibration(stop.frames[0], builder.calibration, runs[stop.source])
+        first = stop.frames[0]
+        if builder.calibration is None and first.calibration is None and opts.fov_deg is not None:
+            height, width = first.image.shape[:2]
+            builder.calibration = CameraCalibration.from_fov(width, height, math.radians(opts.fov_deg))
         events += builder.add(stop)
     seconds = time.perf_counter() - start
     if not graph.nodes:
@@ -114,8 +132,23 @@ def build_graph(runs: list[Path], options: BuildOptions | None = None, on_frame:
         raise MappingError(msg)
     stations = sum(NodeFlag.STATION in n.flags for n in graph.nodes)
     report = BuildReport(Path(), opts.builder, tuple(str(r) for r in runs), counter[0], stops, len(graph.nodes),
-                         len(graph.edges), stations, seconds, tuple(events))  # fmt: skip
+                         len(graph.edges), stations, seconds, tuple(events),
+                         pose_note=_pose_note(graph, builder.calibration is not None, opts.fov_deg))  # fmt: skip
     return graph, report
+
+
+def _pose_note(graph: MapGraph, calibrated: bool, fov_deg: float | None) -> str:
+    """One line on what the map's edges rest on, when the views lacked a calibration or odometry ("": both)."""
+    odometry = any(n.odom is not None for n in graph.nodes)
+    if calibrated and odometry:
+        return ""
+    if not calibrated and not odometry:
+        return (f"a retrieval-only map: no camera calibration and no odometry, so {len(graph.nodes)} nodes in "
+                "sequence order and no edges; localise works on it (pass --calib or --fov DEG for relative poses)")
+    if not calibrated:
+        return "no camera calibration: edges from odometry alone (pass --calib or --fov DEG for the essential matrix)"
+    guess = f"an ideal {fov_deg:g} deg pinhole (--fov)" if fov_deg is not None else "the views' calibration"
+    return f"no odometry: edges from the essential matrix with {guess}, directions only (distances unknown, 0)"
 
 
 def _replayed(run: RecordedRun) -> tuple[MapGraph, BuildReport]:
@@ -128,12 +161,6 @@ def _replayed(run: RecordedRun) -> tuple[MapGraph, BuildReport]:
     report = BuildReport(Path(), "sequence", (str(run.path),), frames, len(run.stops), len(graph.nodes),
                          len(graph.edges), stations, time.perf_counter() - start, (), replayed=True)  # fmt: skip
     return graph, report
-
-
-def _require_calibration(frame: Frame, known: CameraCalibration | None, run: Path) -> None:
-    if frame.calibration is None and known is None:
-        msg = f"{run.name}: no camera calibration; pass --calib with a camera_info or OpenCV YAML"
-        raise CalibrationError(msg)
 
 
 def build_map(runs: list[Path], output: Path, options: BuildOptions | None = None,

@@ -28,9 +28,8 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
-from imgnav.errors import CalibrationError
 from imgnav.graph.features import SiftExtractor, descriptor_matrix, ratio_matches
-from imgnav.graph.model import Edge, EdgeKind, MapGraph, Node, NodeFlag, RelativePose, View
+from imgnav.graph.model import Edge, EdgeKind, MapGraph, Node, NodeFlag, PoseSource, RelativePose, View
 from imgnav.graph.relpose import NodePose, node_pose
 from imgnav.graph.station import sees_station
 from imgnav.graph.stops import Stop, StopAssembler, _by_pan
@@ -76,15 +75,19 @@ class _Builder:
         flags = {NodeFlag.STATION} if any(sees_station(f.image, marker) for f in stop.frames) else set()
         return Node(len(self.graph.nodes), tuple(views), stop.odom, stop.frames[0].stamp_ns, stop.source, flags)
 
-    def relate(self, a: Node, b: Node) -> NodePose:
-        if self.calibration is None:
-            msg = f"frame {b.views[0].frame_id}: no camera calibration; pass --calib with a camera_info or OpenCV YAML"
-            raise CalibrationError(msg)
+    def relate(self, a: Node, b: Node) -> NodePose | None:
+        """``T_a_b`` by the five-point essential matrix with odometry's scale ([S08] II-C); with no camera
+        calibration, odometry's alone; with neither, None (no metric relation: a retrieval-only map)."""
         prior = RelativePose.between(a.odom, b.odom) if a.odom is not None and b.odom is not None else None
+        if self.calibration is None:
+            return None if prior is None else NodePose(prior, PoseSource.ODOMETRY, 0, -1, -1, ())
         return node_pose(a, b, self.calibration, self.params.features, self.params.relpose, prior)
 
-    def link(self, a: Node, b: Node, kind: EdgeKind, rel: NodePose | None = None) -> Edge:
+    def link(self, a: Node, b: Node, kind: EdgeKind, rel: NodePose | None = None) -> Edge | None:
+        """The edge from ``a`` to ``b`` (added to the map), or None when nothing relates them metrically."""
         rel = rel or self.relate(a, b)
+        if rel is None:
+            return None
         g = self.params.graph
         weight = g.turn_s_per_rad * abs(rel.pose.yaw_rad) + g.drive_s_per_m * rel.pose.distance_m
         edge = Edge(a.node_id, b.node_id, rel.pose, rel.source, rel.inliers, rel.view_a, rel.view_b, kind,
@@ -107,8 +110,8 @@ class SequenceBuilder(_Builder):
         self.graph.add_node(node)
         edges = []
         prev = self._last.get(stop.source)
-        if prev is not None:
-            edges.append(self.link(self.graph.nodes[prev], node, EdgeKind.ROUTE).key)
+        if prev is not None and (edge := self.link(self.graph.nodes[prev], node, EdgeKind.ROUTE)) is not None:
+            edges.append(edge.key)
         self._last[stop.source] = node.node_id
         edges += [e.key for e in self._close_loops(node)]
         return [BuildEvent(node.node_id, True, tuple(edges))]
@@ -125,9 +128,9 @@ class SequenceBuilder(_Builder):
             if math.hypot(old.odom.x_m - node.odom.x_m, old.odom.y_m - node.odom.y_m) > g.loop_radius_m:
                 continue
             rel = self.relate(old, node)
-            best = max((p.inliers for p in rel.pairs), default=0)
-            if best >= g.loop_min_inliers:
-                made.append(self.link(old, node, EdgeKind.LOOP, rel))
+            best = max((p.inliers for p in rel.pairs), default=0) if rel is not None else 0
+            if best >= g.loop_min_inliers and (edge := self.link(old, node, EdgeKind.LOOP, rel)) is not None:
+                made.append(edge)
         return made
 
 
@@ -176,13 +179,14 @@ class IncrementalBuilder(_Builder):
                     last, known = self.graph.nodes[self._last], self.graph.nodes[best]
                     # the pose from the last vertex to the recognised one, seen through this view
                     stand_in = Node(best, node.views, node.odom, node.stamp_ns, node.source)
-                    edges = (self.link(last, known, EdgeKind.RECOGNISED, self.relate(last, stand_in)).key,)
+                    edge = self.link(last, known, EdgeKind.RECOGNISED, self.relate(last, stand_in))
+                    edges = () if edge is None else (edge.key,)
             self._last = best
             return BuildEvent(best, False, edges, f"recognised with {matches} matches")
         self.graph.add_node(node)
         edges = ()
-        if self._last is not None:
-            edges = (self.link(self.graph.nodes[self._last], node, EdgeKind.ROUTE).key,)
+        if self._last is not None and (edge := self.link(self.graph.nodes[self._last], node, EdgeKind.ROUTE)):
+            edges = (edge.key,)
         self._last = node.node_id
         self._reindex()
         return BuildEvent(node.node_id, True, edges)

@@ -113,12 +113,14 @@ def test_session_without_panoramas_is_one_line(tmp_path: Path) -> None:
     assert not (tmp_path / "m.h5").exists()
 
 
-def test_session_without_calibration_is_one_line(tmp_path: Path) -> None:
-    bare = [dataclasses.replace(f, calibration=None) for f in make_frames(4)]
+def test_a_session_without_calibration_builds_on_odometry_alone_and_says_so(tmp_path: Path) -> None:
+    bare = [dataclasses.replace(f, calibration=None) for f in make_frames(12)]
     session = write_session(tmp_path / "uncalibrated.mcap", bare)
-    line = assert_one_error_line(imgnav("graph", "build", session, "-o", tmp_path / "m.h5"))
-    assert "no camera calibration" in line and "--calib" in line
-    assert not (tmp_path / "m.h5").exists()
+    built = imgnav("graph", "build", session, "-o", tmp_path / "m.h5")
+    assert built.returncode == 0, built.stderr
+    notes = [line for line in built.stdout.splitlines() if line.startswith("no camera calibration")]
+    assert len(notes) == 1 and "edges from odometry alone" in notes[0] and "--calib or --fov" in notes[0]
+    assert (tmp_path / "m.h5").exists()
 
 
 def test_damaged_session_exits_3_and_keeps_the_old_map(run: Path, built: Path, tmp_path: Path) -> None:
