@@ -13,6 +13,7 @@ from imgnav.errors import ConfigError, ExitCode
 from imgnav.params import FloorMethod
 
 from .batch import counts_line, finish_batch, print_batch_summary
+from .localise import SequenceMethod, SequenceMethodOption
 from .options import Jobs, JsonFlag, ParamsFile, RobotFile, robot_model
 from .perception import _params
 from .progress import frame_counter, progress_bar
@@ -147,6 +148,7 @@ def localise_command(
     ] = None,
     sequence: Annotated[bool, typer.Option("--sequence", help="HMM over the query order.")] = False,
     causal: Annotated[bool, typer.Option("--causal", help="With --sequence: past queries only.")] = False,
+    sequence_method: SequenceMethodOption = SequenceMethod.HMM,
     panorama: Annotated[bool, typer.Option("--panorama", help="Localise each stop's views together.")] = False,
     params: ParamsFile = None,
     json: JsonFlag = False,
@@ -154,7 +156,7 @@ def localise_command(
     """Recall@1 and @5, precision-recall AUC and latency of localisation against ground truth."""
     from imgnav.api.localise import LocaliseOptions, eval_localise
 
-    options = LocaliseOptions(5, sequence, causal, panorama, _params(params))
+    options = LocaliseOptions(5, sequence, causal, panorama, _params(params), sequence_method.value)
     with frame_counter("eval localise") as tick:
         result = eval_localise(map_file, queries, options, map_truth, truth, on_frame=tick)
     if json:

@@ -26,6 +26,17 @@ MapArg = Annotated[Path, typer.Argument(help="A map from 'imgnav graph build'.",
 TopK = Annotated[int, typer.Option("--top-k", min=1, help="Candidates listed per query.")]
 Sequence = Annotated[bool, typer.Option("--sequence", help="Use the queries' order (HMM over the graph).")]
 Causal = Annotated[bool, typer.Option("--causal", help="With --sequence: only past queries (live use).")]
+
+
+class SequenceMethod(StrEnum):
+    HMM = "hmm"
+    SEQSLAM = "seqslam"
+
+
+SequenceMethodOption = Annotated[SequenceMethod, typer.Option(
+    "--sequence-method", help="With --sequence: hmm (over the graph's edges) or seqslam (straight lines along the "
+    "node order, for a query that retraces the map's route). The default stays hmm until the hard benchmark "
+    "has measured both.")]  # fmt: skip
 Panorama = Annotated[bool, typer.Option("--panorama", help="Localise each stop's views together.")]
 
 
@@ -41,6 +52,7 @@ def localise_command(
     top_k: TopK = 5,
     sequence: Sequence = False,
     causal: Causal = False,
+    sequence_method: SequenceMethodOption = SequenceMethod.HMM,
     panorama: Panorama = False,
     png: Annotated[Path | None, typer.Option("--png", help="Folder for query|match pictures ([S08] Fig. 8).")] = None,
     params: ParamsFile = None,
@@ -53,7 +65,7 @@ def localise_command(
     from imgnav.api.localise import LocaliseOptions, localise_inputs
     from imgnav.api.localise_batch import localise_batch, runs_as_jobs
 
-    options = LocaliseOptions(top_k, sequence, causal, panorama, _params(params))
+    options = LocaliseOptions(top_k, sequence, causal, panorama, _params(params), sequence_method.value)
     inputs = expand_inputs(queries)
     if runs_as_jobs(inputs, options):
         with progress_bar("localise", unit="input") as progress:

@@ -106,6 +106,14 @@ class LocaliseParams:
     min_detect_width_px: int = 320  # smaller images are upsampled before SIFT (low-resolution cameras)
     sequence_hops: float = 1.5  # HMM transition scale: P(move k hops) ~ exp(-k / sequence_hops)
     sequence_floor: float = 1e-3  # HMM: probability of a jump anywhere (kidnapping, a missed stretch)
+    # SeqSLAM (imgnav/localise/seqslam.py; with --sequence-method seqslam): ds 10 and R 10 as OpenSeqSLAM's
+    # defaults (and the 10-frame sequence matching); speeds 0.5-2 places per query frame cover query
+    # stops from half to twice the map's spacing, 0.25 apart (a speed between strays about a place over 10 frames)
+    seqslam_frames: int = 10  # ds: query frames along each line (live: the latest ds, ending at the query)
+    seqslam_window: int = 10  # R: reference places around each entry whose mean and std normalise it
+    seqslam_min_speed: float = 0.5  # slowest line, reference places (nodes) per query frame
+    seqslam_max_speed: float = 2.0  # fastest line
+    seqslam_speeds: int = 7  # speeds searched, evenly from min to max (0.5, 0.75, ..., 2.0)
 
 
 # --- look-and-move servoing ([S08] II-D) and homing ([M07] III-C); owned by imgnav/control/servo*.py, home*.py ---

@@ -2,9 +2,9 @@
 
 What ``imgnav localise`` and ``eval localise`` share: :class:`LocaliseOptions`, opening a map's
 localiser, reading the query frames of the inputs (a session's zero-tilt frames only), and
-answering them one image at a time, a stop's views together (panorama) or re-decided by the HMM
-over the sequence. The results stay per query (``_Query``) for :mod:`imgnav.api.localise` to
-report and :mod:`imgnav.api.localise_eval` to score.
+answering them one image at a time, a stop's views together (panorama) or re-decided over the
+sequence (the HMM, or SeqSLAM with ``sequence_method="seqslam"``). The results stay per query
+(``_Query``) for :mod:`imgnav.api.localise` to report and :mod:`imgnav.api.localise_eval` to score.
 """
 
 from __future__ import annotations
@@ -15,11 +15,16 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
+from numpy.typing import NDArray
+
 from imgnav.adapters.frame_sources import InputFailure, SourcedFrame, iter_inputs
 from imgnav.adapters.map_store import load_index, load_map
+from imgnav.errors import LocalisationError
 from imgnav.graph.model import Features
 from imgnav.localise.localiser import Candidate, Localisation, Localiser, verified_score
-from imgnav.localise.sequence import hmm_nodes
+from imgnav.localise.seqslam import difference_matrix, frame_columns, seqslam_nodes
+from imgnav.localise.sequence import SEQUENCE_METHODS, hmm_nodes
 from imgnav.params import Params
 
 OnFrame = Callable[[str], None]
@@ -31,10 +36,11 @@ class LocaliseOptions:
     """How ``localise`` runs."""
 
     top_k: int = 5
-    sequence: bool = False  # HMM over the query sequence ([S08]/[M07] have none; SeqSLAM-like)
+    sequence: bool = False  # re-decide over the query sequence ([S08]/[M07] have none)
     causal: bool = False  # with ``sequence``: only past queries (live use)
     panorama: bool = False  # localise each stop's views together (rotation-consistent)
     params: Params = field(default_factory=Params)
+    sequence_method: str = "hmm"  # with ``sequence``: "hmm" (over the graph) or "seqslam" (along the node order)
 
 
 @dataclass(slots=True)
@@ -43,6 +49,7 @@ class _Query:
     features: Features
     result: Localisation | None = None
     latency_ms: float = 0.0
+    vector: NDArray[np.float32] | None = None  # the index's encoding (kept for SeqSLAM's difference matrix)
 
 
 def open_localiser(map_path: Path, params: Params | None = None) -> Localiser:
@@ -83,6 +90,9 @@ def _stops(queries: list[_Query]) -> list[list[_Query]]:
 
 def _localise(loc: Localiser, inputs: list[Path], opts: LocaliseOptions, on_frame: OnFrame | None
               ) -> tuple[list[_Query], list[InputFailure]]:  # fmt: skip
+    if opts.sequence and opts.sequence_method not in SEQUENCE_METHODS:
+        msg = f"the sequence method must be one of {', '.join(SEQUENCE_METHODS)}, got {opts.sequence_method!r}"
+        raise LocalisationError(msg)
     failures: list[InputFailure] = []
     queries = []
     for q in _queries(loc, inputs, failures, on_frame):
@@ -97,7 +107,8 @@ def _localise(loc: Localiser, inputs: list[Path], opts: LocaliseOptions, on_fram
     else:
         for q in queries:
             t0 = time.perf_counter()
-            q.result = loc.localise(q.item.frame.frame_id, q.features, opts.top_k)
+            q.vector = loc.index.encode(q.features)
+            q.result = loc.localise(q.item.frame.frame_id, q.features, opts.top_k, q.vector)
             q.latency_ms = (time.perf_counter() - t0) * 1e3
     if opts.sequence:
         _run_sequence(loc, queries, opts)
@@ -105,7 +116,8 @@ def _localise(loc: Localiser, inputs: list[Path], opts: LocaliseOptions, on_fram
 
 
 def _mode(opts: LocaliseOptions) -> str:
-    seq = " + sequence" + (" (causal)" if opts.causal else "") if opts.sequence else ""
+    notes = [n for n, on in (("seqslam", opts.sequence_method == "seqslam"), ("causal", opts.causal)) if on]
+    seq = " + sequence" + (f" ({', '.join(notes)})" if notes else "") if opts.sequence else ""
     return ("panorama" if opts.panorama else "image") + seq
 
 
@@ -120,8 +132,7 @@ def _run_panoramas(loc: Localiser, queries: list[_Query], opts: LocaliseOptions)
             q.result, q.latency_ms = r, per
 
 
-def _run_sequence(loc: Localiser, queries: list[_Query], opts: LocaliseOptions) -> None:
-    """Re-decide each query's node with the HMM; its stored image is then that node's best match."""
+def _hmm_nodes(loc: Localiser, queries: list[_Query], opts: LocaliseOptions) -> list[int]:
     scores = []
     for q in queries:
         assert q.result is not None
@@ -129,7 +140,28 @@ def _run_sequence(loc: Localiser, queries: list[_Query], opts: LocaliseOptions) 
         for c in q.result.candidates:
             by_node[c.node] = max(by_node.get(c.node, 0.0), float(c.score))
         scores.append(by_node)
-    nodes = hmm_nodes(scores, loc.graph, opts.params.localise, opts.causal)
+    return hmm_nodes(scores, loc.graph, opts.params.localise, opts.causal)
+
+
+def _seqslam_nodes(loc: Localiser, queries: list[_Query], opts: LocaliseOptions) -> list[int]:
+    """SeqSLAM over the query frames: a stop's views (same source and odometry) are one frame, each image else."""
+    if not queries:
+        return []
+    t0 = time.perf_counter()
+    vectors = np.stack([loc.index.encode(q.features) if q.vector is None else q.vector for q in queries])
+    d = difference_matrix(vectors, loc.index.vectors, loc.index.keys, len(loc.graph.nodes))
+    sizes = [len(stop) for stop in _stops(queries)]
+    frames = seqslam_nodes(frame_columns(d, sizes), opts.params.localise, opts.causal)
+    per = (time.perf_counter() - t0) * 1e3 / len(queries)
+    for q in queries:
+        q.latency_ms += per
+    return [node for node, size in zip(frames, sizes, strict=True) for _ in range(size)]
+
+
+def _run_sequence(loc: Localiser, queries: list[_Query], opts: LocaliseOptions) -> None:
+    """Re-decide each query's node (HMM or SeqSLAM); its stored image is then that node's best match."""
+    pick = _seqslam_nodes if opts.sequence_method == "seqslam" else _hmm_nodes
+    nodes = pick(loc, queries, opts)
     for q, node in zip(queries, nodes, strict=True):
         assert q.result is not None
         t0 = time.perf_counter()

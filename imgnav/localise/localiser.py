@@ -109,10 +109,12 @@ class Localiser:
         kp[:, :3] /= scale  # back to the query's pixels (x, y, size)
         return Features(kp, feats.descriptors)
 
-    def shortlist(self, query: Features, k: int | None = None) -> list[Candidate]:
-        """The index's candidates, verified and sorted by score (then similarity)."""
+    def shortlist(self, query: Features, k: int | None = None, vector: NDArray[np.float32] | None = None
+                  ) -> list[Candidate]:  # fmt: skip
+        """The index's candidates, verified and sorted by score (then similarity); ``vector``: the query's
+        ``index.encode`` when the caller has it already."""
         k = k or self.params.localise.shortlist
-        rows, sims = self.index.search(self.index.encode(query), k)
+        rows, sims = self.index.search(self.index.encode(query) if vector is None else vector, k)
         out = []
         for row, sim in zip(rows, sims, strict=True):
             node, view = (int(x) for x in self.index.keys[row])
@@ -121,12 +123,13 @@ class Localiser:
             out.append(Candidate(node, view, stored.frame_id, float(sim), matches, score))
         return rerank(out, self.params.localise.similarity_weight)
 
-    def localise(self, query_id: str, query: Features, top_k: int = 5) -> Localisation:
-        """The best stored image for one query's features."""
+    def localise(self, query_id: str, query: Features, top_k: int = 5, vector: NDArray[np.float32] | None = None
+                 ) -> Localisation:  # fmt: skip
+        """The best stored image for one query's features (``vector``: its ``index.encode``, if known)."""
         if len(query) == 0:
             msg = f"{query_id}: the query image has no SIFT features (blank, dark or too small); use another image"
             raise LocalisationError(msg)
-        cands = self.shortlist(query, max(top_k, self.params.localise.shortlist))
+        cands = self.shortlist(query, max(top_k, self.params.localise.shortlist), vector)
         best = cands[0] if cands else None
         ok = best is not None and best.score >= self.params.localise.min_score
         return Localisation(query_id, ok, best, tuple(cands[:top_k]), len(query))

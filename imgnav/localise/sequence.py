@@ -11,6 +11,11 @@ that were not candidates.
 
 ``causal=True`` is the forward filter (each answer uses only past and present queries: live use);
 ``causal=False`` is forward-backward smoothing (each answer uses the whole session).
+
+The other method, :mod:`imgnav.localise.seqslam` (SeqSLAM: straight lines through a locally
+contrast-normalised difference matrix), answers in the same terms (a node per query) for a query
+that retraces the map's route in node order; :data:`SEQUENCE_METHODS` names both. ``hmm`` stays
+the default until a benchmark decides.
 """
 
 from __future__ import annotations
@@ -23,6 +28,8 @@ from numpy.typing import NDArray
 
 from imgnav.graph.model import MapGraph
 from imgnav.params import LocaliseParams
+
+SEQUENCE_METHODS = ("hmm", "seqslam")  # --sequence-method: this module's HMM, or imgnav.localise.seqslam
 
 
 def transition_matrix(graph: MapGraph, params: LocaliseParams) -> sp.csr_matrix:
@@ -92,4 +99,4 @@ def hmm_nodes(scores: list[dict[int, float]], graph: MapGraph, params: LocaliseP
     return [int(np.argmax(p)) for p in posts]
 
 
-__all__ = ["emissions", "hmm_nodes", "transition_matrix"]
+__all__ = ["SEQUENCE_METHODS", "emissions", "hmm_nodes", "transition_matrix"]
