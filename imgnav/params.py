@@ -96,8 +96,9 @@ class GraphParams:
 class LocaliseParams:
     """Place recognition: a global-descriptor shortlist, then verified SIFT matches re-rank it."""
 
-    vocabulary_size: int = 256  # VLAD visual words (k-means centres of RootSIFT descriptors)
-    pca_dims: int = 192  # VLAD (256 x 128) projected to this many dimensions, learned on the map
+    vocabulary_size: int = 128  # VLAD visual words (k-means centres of RootSIFT descriptors): lab-query recall@1
+    # 0.956 against 0.959 at 256, a quarter of the index's fixed bytes (benchmarks/localise_index_size.py)
+    pca_dims: int = 192  # VLAD (words x 128) projected to this many dimensions, learned on the map
     train_max_descriptors: int = 50_000  # descriptors sampled to learn the vocabulary
     shortlist: int = 5  # stored images the global search proposes for verification
     verify: str = "fundamental"  # "fundamental" (RANSAC inliers re-rank) or "none" (ratio-test matches)

@@ -141,11 +141,15 @@ def _starts(counts: NDArray[np.int32]) -> NDArray[np.int64]:
     return np.cumsum(counts, dtype=np.int64) - counts
 
 
+INDEX_HALF = ("mean", "components", "vectors")  # stored as float16, read back as float32: half the bytes, and
+# recall@1 on lab-query unchanged (0.959 both ways, 296 queries; benchmarks/localise_index_size.py)
+
+
 def write_index(g: h5py.Group, index: RetrievalIndex) -> None:
     g.attrs["root_sift"] = bool(index.root_sift)
     for name, data in (("centres", index.centres), ("mean", index.mean), ("components", index.components),
                        ("vectors", index.vectors), ("keys", index.keys)):  # fmt: skip
-        g.create_dataset(name, data=data)
+        g.create_dataset(name, data=data.astype(np.float16) if name in INDEX_HALF else data)
 
 
 # --- reading -------------------------------------------------------------------------------------------------------
