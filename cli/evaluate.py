@@ -142,7 +142,9 @@ def localise_command(
     map_file: Annotated[Path, typer.Argument(help="A map from 'imgnav graph build'.", show_default=False)],
     queries: Annotated[Path, typer.Argument(help="A query session with ground truth, or an image folder.",
                                             show_default=False)],
-    truth: Annotated[Path | None, typer.Option("--truth", help="For an image folder: CSV 'query,node'.")] = None,
+    truth: Annotated[Path | None, typer.Option("--truth", help="For an image folder: CSV 'query,positives' (the stored "
+                                               "frame ids that count as correct, space-separated) or 'query,node'.")
+                     ] = None,
     map_truth: Annotated[
         Path | None, typer.Option("--map-truth", help="The map's run with ground truth (default: its sources).")
     ] = None,

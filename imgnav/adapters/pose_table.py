@@ -138,29 +138,36 @@ def read_pose_lines(path: Path) -> list[tuple[tuple[float, float, float], tuple[
     return poses
 
 
-def read_truth_list(path: Path) -> dict[str, str]:
-    """A localisation truth list: CSV with header ``query,node`` (node: a node id or a stored frame id).
+def read_truth_list(path: Path) -> dict[str, tuple[str, ...]]:
+    """A localisation truth list: for each query, the stored views that count as a correct answer.
+
+    CSV with a header, one row a query, as place-recognition benchmarks list their positives:
+    ``query,positives`` (positives: stored frame ids or node ids, separated by spaces or ``;``),
+    or ``query,node`` (one each). Returns query -> its positives.
 
     Raises:
-        InputError: the file is missing, lacks the columns, or names a query twice.
+        InputError: the file is missing, lacks the columns, names a query twice or a query without positives.
     """
     try:
         text = path.read_text()
     except OSError as err:
-        msg = f"{path}: {err.strerror}; pass a CSV with the header 'query,node'"
+        msg = f"{path}: {err.strerror}; pass a CSV with the header 'query,positives' (or 'query,node')"
         raise InputError(msg) from err
     reader = csv.DictReader(text.splitlines())
-    if reader.fieldnames is None or not {"query", "node"} <= set(reader.fieldnames):
-        msg = f"{path}: the header must be 'query,node', got {reader.fieldnames}"
+    fields = set(reader.fieldnames or ())
+    column = "positives" if "positives" in fields else "node"
+    if "query" not in fields or column not in fields:
+        msg = f"{path}: the header must be 'query,positives' (or 'query,node'), got {reader.fieldnames}"
         raise InputError(msg)
-    out: dict[str, str] = {}
+    out: dict[str, tuple[str, ...]] = {}
     for line, row in enumerate(reader, start=2):
-        query, node = (row.get("query") or "").strip(), (row.get("node") or "").strip()
-        if not query or not node:
-            msg = f"{path}:{line}: both 'query' and 'node' are needed"
+        query = (row.get("query") or "").strip()
+        positives = tuple((row.get(column) or "").replace(";", " ").split())
+        if not query or not positives:
+            msg = f"{path}:{line}: both 'query' and '{column}' are needed"
             raise InputError(msg)
         if query in out:
             msg = f"{path}:{line}: query {query!r} is listed twice"
             raise InputError(msg)
-        out[query] = node
+        out[query] = positives
     return out

@@ -87,16 +87,17 @@ def eval_localise(map_path: Path, query_run: Path, options: LocaliseOptions | No
 
     With simulator ground truth a query is correct when its answer's stored view lies within
     ``radius_m`` and ``heading_deg`` (camera heading, yaw + pan) of the query's true pose; with
-    ``truth_list`` (CSV ``query,node``, node an id or a stored frame id) when the nodes agree.
+    ``truth_list`` (CSV ``query,positives``, the stored frame ids or node ids that count, or ``query,node``)
+    when the answer is one of the query's positives.
     """
     opts = options or LocaliseOptions()
     loc = open_localiser(map_path, opts.params)
     queries, failures = _localise(loc, [query_run], opts, on_frame)
     if truth_list is not None:
-        wanted = read_truth_list(truth_list)
+        wanted = _positives(read_truth_list(truth_list), loc.graph, truth_list)
         def ok(q: _Query, c: Candidate) -> bool:
-            node = _truth_node(wanted.get(q.item.frame.frame_id), loc.graph)
-            return node is not None and c.node == node
+            good = wanted.get(q.item.frame.frame_id, ())
+            return (c.node, c.view) in good or (c.node, None) in good
     else:
         stored = _map_truth(loc.graph, map_truth)
         heading = math.radians(heading_deg)
@@ -112,7 +113,7 @@ def eval_localise(map_path: Path, query_run: Path, options: LocaliseOptions | No
         top.append(any(ok(q, c) for c in q.result.candidates[:5]))
         scores.append(float(best.score) if best else 0.0)
     n = len(queries)
-    criterion = (f"node as in {truth_list.name}" if truth_list is not None
+    criterion = (f"a positive of {truth_list.name}" if truth_list is not None
                  else f"within {radius_m:g} m and {heading_deg:g} deg of the query's true pose")  # fmt: skip
     return LocaliseEval(map_path, n, _mode(opts), sum(first) / n if n else math.nan, sum(top) / n if n else math.nan,
                         average_precision(scores, first), sum(bool(q.result and q.result.localised) for q in queries),
@@ -120,13 +121,28 @@ def eval_localise(map_path: Path, query_run: Path, options: LocaliseOptions | No
                         tuple(failures))  # fmt: skip
 
 
-def _truth_node(value: str | None, graph: MapGraph) -> int | None:
-    if value is None:
-        return None
-    if value.isdigit():
-        return int(value)
-    found = graph.find_frame(value)
-    return found[0] if found else None
+def _positives(listed: dict[str, tuple[str, ...]], graph: MapGraph, path: Path
+               ) -> dict[str, set[tuple[int, int | None]]]:  # fmt: skip
+    """Each query's positives as stored views (node, view) or whole nodes (node, None).
+
+    Raises:
+        InputError: a positive names no stored frame and no node of the map.
+    """
+    frames = {v.frame_id: (n.node_id, j) for n in graph.nodes for j, v in enumerate(n.views)}
+    out: dict[str, set[tuple[int, int | None]]] = {}
+    for query, positives in listed.items():
+        good: set[tuple[int, int | None]] = set()
+        for value in positives:
+            if value in frames:
+                good.add(frames[value])
+            elif value.isdigit() and int(value) < len(graph.nodes):
+                good.add((int(value), None))
+            else:
+                msg = (f"{path}: query {query!r} lists {value!r}, which is neither a stored frame nor a node of the "
+                       f"map ({len(graph.nodes)} nodes); list the map's reference frame ids")  # fmt: skip
+                raise InputError(msg)
+        out[query] = good
+    return out
 
 
 __all__ = ["LocaliseEval", "average_precision", "eval_localise"]

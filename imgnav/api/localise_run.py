@@ -15,17 +15,19 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import cv2
 import numpy as np
 from numpy.typing import NDArray
 
 from imgnav.adapters.frame_sources import InputFailure, SourcedFrame, iter_inputs
 from imgnav.adapters.map_store import load_index, load_map
 from imgnav.errors import LocalisationError
-from imgnav.graph.model import Features
+from imgnav.graph.model import Features, MapGraph
 from imgnav.localise.localiser import Candidate, Localisation, Localiser, verified_score
 from imgnav.localise.seqslam import difference_matrix, frame_columns, seqslam_nodes
 from imgnav.localise.sequence import SEQUENCE_METHODS, hmm_nodes
 from imgnav.params import Params
+from imgnav.session import Frame
 
 OnFrame = Callable[[str], None]
 PANORAMA_MAX_TILT_RAD = math.radians(1.0)  # session frames tilted more than this are floor views, not queries
@@ -62,8 +64,38 @@ def open_localiser(map_path: Path, params: Params | None = None) -> Localiser:
     return Localiser(graph, load_index(map_path), params or Params())
 
 
+ASPECT_TOLERANCE = 0.02  # a query whose width/height differs more than this (relative) from the map's views'
+# comes from another camera (a smaller image of the same camera, as a low-resolution query, is fine)
+
+
+def _map_size(graph: MapGraph) -> tuple[int, int] | None:
+    """(width, height) of the map's stored views (the first one's), or None for a map without views."""
+    for node in graph.nodes:
+        for view in node.views:
+            image = cv2.imdecode(np.frombuffer(view.jpeg, np.uint8), cv2.IMREAD_GRAYSCALE)
+            if image is not None:
+                return int(image.shape[1]), int(image.shape[0])
+    return None
+
+
+def check_camera(frame: Frame, map_size: tuple[int, int] | None) -> None:
+    """A query from another camera than the map's (another aspect ratio) is an error.
+
+    Raises:
+        LocalisationError: the query's width/height differs from the map views' by more than ``ASPECT_TOLERANCE``.
+    """
+    if map_size is None:
+        return
+    (w, h), (mw, mh) = (frame.image.shape[1], frame.image.shape[0]), map_size
+    if abs((w / h) / (mw / mh) - 1.0) > ASPECT_TOLERANCE:
+        msg = (f"query {frame.frame_id} is {w}x{h} but the map holds {mw}x{mh} views: it was built from another "
+               "camera; build a map from this camera's images (a smaller image of the map's camera is fine)")
+        raise LocalisationError(msg)
+
+
 def _queries(loc: Localiser, inputs: list[Path], failures: list[InputFailure], on_frame: OnFrame | None
              ) -> Iterator[_Query]:  # fmt: skip
+    size = _map_size(loc.graph)
     for item in iter_inputs(inputs):
         if isinstance(item, InputFailure):
             failures.append(item)
@@ -71,6 +103,7 @@ def _queries(loc: Localiser, inputs: list[Path], failures: list[InputFailure], o
         head = item.frame.head
         if item.is_session and head is not None and abs(head.tilt_rad) > PANORAMA_MAX_TILT_RAD:
             continue  # a floor view: the map holds zero-tilt panoramas ([S08] II-C)
+        check_camera(item.frame, size)
         if on_frame is not None:
             on_frame(item.frame.frame_id)
         yield _Query(item, loc.features(item.frame.image))
