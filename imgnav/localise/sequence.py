@@ -33,12 +33,14 @@ SEQUENCE_METHODS = ("hmm", "seqslam")  # --sequence-method: this module's HMM, o
 
 
 def transition_matrix(graph: MapGraph, params: LocaliseParams) -> sp.csr_matrix:
-    """Row-stochastic sparse transitions over hops 0, 1 and 2 (without the uniform jump)."""
+    """Row-stochastic sparse transitions over hops 0, 1 and 2 (without the uniform jump); a map without edges (built
+    from images with no poses) is a chain in node order, the order its images were taken in."""
     n = len(graph.nodes)
     if n == 0:
         return sp.csr_matrix((0, 0))
-    rows = [a for a, b in graph.edges] + [b for a, b in graph.edges]
-    cols = [b for a, b in graph.edges] + [a for a, b in graph.edges]
+    pairs = list(graph.edges) or [(k, k + 1) for k in range(n - 1)]  # a retrieval-only map: its sequence order
+    rows = [a for a, b in pairs] + [b for a, b in pairs]
+    cols = [b for a, b in pairs] + [a for a, b in pairs]
     adj = sp.csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(n, n))
     adj.data[:] = 1.0
     eye = sp.identity(n, format="csr")

@@ -27,6 +27,15 @@ def test_transitions_are_row_stochastic_and_fall_off_with_hops() -> None:
     assert row[2] > row[3] > row[4] > 0.0 and row[5] == 0.0  # 0, 1, 2 hops; 3 hops only by the jump
 
 
+def test_a_map_without_edges_moves_along_its_node_order() -> None:
+    """A retrieval-only map (images with no poses: no edges) is taken as a chain in the order it was built."""
+    bare = MapGraph()
+    for i in range(6):
+        bare.add_node(Node(i, (), None, i))
+    assert np.allclose(transition_matrix(bare, LocaliseParams()).toarray(),
+                       transition_matrix(_chain(6), LocaliseParams()).toarray())  # fmt: skip
+
+
 def test_emissions_normalise_over_the_candidates() -> None:
     e = emissions({1: 30.0, 3: 10.0}, 5, 0.01)
     assert e[1] == pytest.approx(0.76) and e[3] == pytest.approx(0.26) and e[0] == pytest.approx(0.01)
