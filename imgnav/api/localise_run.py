@@ -23,6 +23,7 @@ from imgnav.adapters.frame_sources import InputFailure, SourcedFrame, iter_input
 from imgnav.adapters.map_store import load_index, load_map
 from imgnav.errors import LocalisationError
 from imgnav.graph.model import Features, MapGraph
+from imgnav.graph.stops import grouped
 from imgnav.localise.localiser import Candidate, Localisation, Localiser, verified_score
 from imgnav.localise.seqslam import difference_matrix, frame_columns, seqslam_nodes
 from imgnav.localise.sequence import SEQUENCE_METHODS, hmm_nodes
@@ -110,15 +111,8 @@ def _queries(loc: Localiser, inputs: list[Path], failures: list[InputFailure], o
 
 
 def _stops(queries: list[_Query]) -> list[list[_Query]]:
-    out: list[list[_Query]] = []
-    for q in queries:
-        f, last = q.item.frame, out[-1][-1].item if out else None
-        same = last is not None and last.source == q.item.source and f.odom is not None and last.frame.odom == f.odom
-        if same:
-            out[-1].append(q)
-        else:
-            out.append([q])
-    return out
+    """The queries grouped into stops by the one stop rule (:class:`imgnav.graph.stops.StopGrouper`)."""
+    return list(grouped(queries, lambda q: q.item.frame, lambda q: q.item.source))
 
 
 def _localise(loc: Localiser, inputs: list[Path], opts: LocaliseOptions, on_frame: OnFrame | None

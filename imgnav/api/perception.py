@@ -20,7 +20,7 @@ from imgnav.adapters.mcap import ImageFormat, SessionWriter, TopicSelection
 from imgnav.api.batch_runner import JobRow
 from imgnav.api.replay import RecordedRun, recorded_run
 from imgnav.errors import ExitCode, ImgnavError
-from imgnav.graph.stops import StopGrouper
+from imgnav.graph.stops import grouped
 from imgnav.params import Params
 from imgnav.perception.floor import FloorMethod, FloorModel, FloorResult, segment_floor
 from imgnav.perception.frontier import Frontier
@@ -176,14 +176,7 @@ class SessionStop:
 
 def _grouped(items: Iterator[SourcedFrame]) -> Iterator[list[SourcedFrame]]:
     """The floor views grouped into stops by the one stop rule (:class:`imgnav.graph.stops.StopGrouper`)."""
-    grouper, sources, pending = StopGrouper(), dict[str, int](), list[SourcedFrame]()
-    for item in items:
-        if (done := grouper.push(item.frame, sources.setdefault(item.source, len(sources)))) is not None:
-            yield pending[: len(done.frames)]
-            del pending[: len(done.frames)]
-        pending.append(item)
-    if grouper.flush() is not None:
-        yield pending
+    yield from grouped(items, lambda item: item.frame, lambda item: item.source)
 
 
 @dataclass(frozen=True, slots=True)

@@ -11,10 +11,14 @@ each stop took, ``/imgnav/stop``).
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
+from typing import TypeVar
 
 from imgnav.params import GraphParams
 from imgnav.session.model import Frame, Pose2D
+
+T = TypeVar("T")
 
 
 @dataclass(slots=True)
@@ -84,6 +88,18 @@ def _by_pan(frames: list[Frame]) -> list[Frame]:
     return sorted(frames, key=lambda f: f.head.pan_rad if f.head is not None else 0.0)
 
 
+def grouped(items: Iterable[T], frame: Callable[[T], Frame], source: Callable[[T], str]) -> Iterator[list[T]]:
+    """Any items that carry a frame and its source, grouped into stops by :class:`StopGrouper`'s rule."""
+    grouper, sources, pending = StopGrouper(), dict[str, int](), list[T]()
+    for item in items:
+        if (done := grouper.push(frame(item), sources.setdefault(source(item), len(sources)))) is not None:
+            yield pending[: len(done.frames)]
+            del pending[: len(done.frames)]
+        pending.append(item)
+    if grouper.flush() is not None:
+        yield pending
+
+
 def _angles(frame: Frame) -> tuple[float, float]:
     return (0.0, 0.0) if frame.head is None else (frame.head.pan_rad, frame.head.tilt_rad)
 
@@ -99,4 +115,4 @@ def _same_pose(a: Pose2D | None, b: Pose2D | None) -> bool:
     return abs(a.x_m - b.x_m) < 1e-6 and abs(a.y_m - b.y_m) < 1e-6 and abs(a.yaw_rad - b.yaw_rad) < 1e-6
 
 
-__all__ = ["Stop", "StopAssembler", "StopGrouper"]
+__all__ = ["Stop", "StopAssembler", "StopGrouper", "grouped"]
