@@ -2,7 +2,9 @@
 
 Rows (value: milliseconds, a fraction, seconds or MB; ratio: against the baseline row of its group):
 - localise ms, Nk stored: the median per-query time of :meth:`Localiser.localise` given the
-  query's precomputed SIFT (encode, exact search, verification of the shortlist). At 1k stored
+  query's precomputed features: its SIFT and the descriptors the index aggregates (the default
+  dense grid RootSIFT, extracted like SIFT before the clock starts), so the time is the VLAD
+  encoding, exact search and verification of the shortlist. At 1k stored
   images the baseline is brute force, [M07] Eq. 4 / [S08] II-D: :func:`verified_score` of the
   query against every stored image, best score wins, measured. At 10k the brute-force baseline
   is estimated from the 1k run's per-pair times, per query: its lab-teach pairs plus its
@@ -36,14 +38,16 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+import cv2
 import numpy as np
 from numpy.typing import NDArray
 
 from imgnav.adapters.mcap import open_session
 from imgnav.api.graph import build_graph
-from imgnav.graph.features import SiftExtractor
+from imgnav.graph.build import JPEG_QUALITY
+from imgnav.graph.features import SiftExtractor, descriptor_matrix
 from imgnav.graph.model import Features, MapGraph, Node, View
-from imgnav.localise.index import RetrievalIndex, train_index
+from imgnav.localise.index import RetrievalIndex, query_descriptor_sets, train_index
 from imgnav.localise.localiser import Localiser, verified_score
 from imgnav.params import Params
 from imgnav.session import Frame
@@ -81,6 +85,7 @@ class Query:
     frame_id: str
     features: Features
     place: Place
+    descriptors: list[NDArray[np.float32]]  # what the index encodes: dense grid RootSIFT (image, centre) or RootSIFT
 
 
 @dataclass(slots=True)
@@ -102,9 +107,13 @@ def _zero_tilt(path: Path, params: Params) -> list[Frame]:
     return [f for f in open_session(path).frames() if f.head is not None and abs(f.head.tilt_rad) <= limit]
 
 
+def _jpeg(image: NDArray[np.uint8]) -> bytes:
+    return cv2.imencode(".jpg", image, [cv2.IMWRITE_JPEG_QUALITY, JPEG_QUALITY])[1].tobytes()
+
+
 def _distractor_nodes(first_id: int, params: Params) -> list[Node]:
     extract = SiftExtractor(params.features)
-    views = [View(f.frame_id, f.head.pan_rad if f.head else 0.0, f.stamp_ns, b"", extract(f.image))
+    views = [View(f.frame_id, f.head.pan_rad if f.head else 0.0, f.stamp_ns, _jpeg(f.image), extract(f.image))
              for run in DISTRACTORS for f in _zero_tilt(run, params)]  # fmt: skip
     chunks = [tuple(views[i : i + VIEWS_PER_NODE]) for i in range(0, len(views), VIEWS_PER_NODE)]
     return [Node(first_id + k, chunk, None, chunk[0].stamp_ns, source=1) for k, chunk in enumerate(chunks)]
@@ -120,11 +129,15 @@ def _teach_truth(graph: MapGraph) -> dict[tuple[int, int], Place]:
 
 def _queries(localiser: Localiser, params: Params) -> list[Query]:
     out = []
+    index = localiser.index
     for f in _zero_tilt(QUERY, params)[::QUERY_STEP]:
         if f.truth is None or f.head is None:
             continue
         p = f.truth.pose
-        out.append(Query(f.frame_id, localiser.features(f.image), Place(p.x_m, p.y_m, p.yaw_rad + f.head.pan_rad)))
+        feats = localiser.features(f.image)
+        desc = (query_descriptor_sets(f.image, index.dense) if index.descriptor == "dense"
+                else [descriptor_matrix(feats, index.root_sift)])  # fmt: skip
+        out.append(Query(f.frame_id, feats, Place(p.x_m, p.y_m, p.yaw_rad + f.head.pan_rad), desc))
     return out
 
 
@@ -164,7 +177,7 @@ def _bench(params: Params) -> Bench:
 def _prefix(index: RetrievalIndex, size: int) -> RetrievalIndex:
     """The first ``size`` stored views (array views, no copies)."""
     return RetrievalIndex(index.centres, index.mean, index.components, index.vectors[:size], index.keys[:size],
-                          index.root_sift)  # fmt: skip
+                          index.root_sift, index.descriptor, index.dense)  # fmt: skip
 
 
 def _correct(bench: Bench, key: tuple[int, int] | None, query: Query) -> bool:
@@ -197,8 +210,8 @@ def _indexed(bench: Bench, params: Params, size: int) -> tuple[float, float]:
     localiser = Localiser(bench.graph, _prefix(bench.index, size), params)
     times, hits = [], 0
     for q in bench.queries:
-        t0 = time.perf_counter()
-        answer = localiser.localise(q.frame_id, q.features)
+        t0 = time.perf_counter()  # from the query's descriptors: VLAD, projection, search, verification
+        answer = localiser.localise(q.frame_id, q.features, vector=localiser.index.encode_sets(q.descriptors))
         times.append((time.perf_counter() - t0) * 1e3)
         best = answer.best
         hits += _correct(bench, (best.node, best.view) if best is not None else None, q)

@@ -89,6 +89,7 @@ from imgnav.errors import LocalisationError
 from imgnav.graph.build import SequenceBuilder, Stop
 from imgnav.graph.features import SiftExtractor, descriptor_matrix
 from imgnav.graph.model import Features, MapGraph
+from imgnav.localise.global_descriptors import colour_descriptor, thumbnail_descriptor, working_grey
 from imgnav.localise.index import RetrievalIndex, train_index
 from imgnav.localise.localiser import Candidate, Localisation, Localiser, verified_score
 from imgnav.localise.sequence import hmm_nodes
@@ -145,6 +146,30 @@ MOVES = {  # another day's furniture (lab obstacle names)
 
 
 @dataclass(frozen=True, slots=True)
+class Variant:
+    """Where the benchmark is rendered: a world, its teach route, the query day's moved furniture, a seed."""
+
+    name: str
+    world: str
+    route: Path
+    moves: dict[str, Move]
+    seed: int
+
+
+LAB = Variant("lab", WORLD, ROUTE, MOVES, SEED)
+# The validation variant, on which every setting of the new descriptors was chosen (never on ``LAB``):
+# the same recipe in another world (the open-plan office, its sample route), its own furniture moved
+# and other seeds. ``python benchmarks/localise_hard.py --validation`` prints its table.
+VALIDATION = Variant("office (validation)", "office", ROUTE.parent / "office.csv", {
+    "chair w1": Move(0.4, -0.2, math.radians(40.0)),
+    "chair n1": Move(-0.45, 0.1, math.radians(-60.0)),
+    "meeting chair 1": Move(0.3, 0.25, math.radians(70.0)),
+    "coffee table": Move(0.35, -0.1, 0.0),
+    "planter 2": Move(-0.5, 0.0, 0.0),
+}, 71)  # fmt: skip
+
+
+@dataclass(frozen=True, slots=True)
 class Place:
     """Where a camera was: robot position (m, world frame) and camera heading (yaw + pan, rad)."""
 
@@ -180,6 +205,7 @@ class Reference:
     build_s: float
     train_s: float
     sift_ms: float  # SIFT per 320x240 frame
+    variant: Variant = LAB
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -229,9 +255,9 @@ class Bench:
 # --- the two passes ---------------------------------------------------------------------------------
 
 
-def query_world(world: World) -> World:
-    """The query day's world: furniture moved (``MOVES``), lamps and ambient light changed."""
-    return relight(move_obstacles(world, MOVES), LAMP_GAINS, AMBIENT_GAIN)
+def query_world(world: World, moves: dict[str, Move] | None = None) -> World:
+    """The query day's world: furniture moved (``moves``, default ``MOVES``), lamps and ambient light changed."""
+    return relight(move_obstacles(world, MOVES if moves is None else moves), LAMP_GAINS, AMBIENT_GAIN)
 
 
 def query_camera() -> Camera:
@@ -242,21 +268,23 @@ def query_camera() -> Camera:
     return Camera.from_calibration(distorted)
 
 
-def reference_pass(stops: int | None = None, pans: int | None = None, params: Params | None = None) -> Reference:
+def reference_pass(stops: int | None = None, pans: int | None = None, params: Params | None = None,
+                   variant: Variant = LAB) -> Reference:  # fmt: skip
     """Drive the route, photograph each stop's panorama at 320x240, build the map and train the index.
 
     Args:
         stops: photograph only the first this many stops (None: the whole route).
         pans: panorama views per stop (None: the robot model's 8).
         params: the map's params (default ``Params()``).
+        variant: the world and route (default ``LAB``, the reported benchmark).
     """
     params = params or Params()
-    world = load_world(WORLD)
+    world = load_world(variant.world)
     model = RobotModel() if pans is None else replace(RobotModel(), panorama_pans=pans)
-    robot = SimRobot(world, seed=SEED, camera=Camera.default(*REF_SIZE, DEFAULT_HFOV_RAD), model=model,
+    robot = SimRobot(world, seed=variant.seed, camera=Camera.default(*REF_SIZE, DEFAULT_HFOV_RAD), model=model,
                      effects=REF_EFFECTS)  # fmt: skip
     start = Pose2D(*world.start)
-    graph = MapGraph(builder="sequence", sources=[f"sim:{WORLD}:{ROUTE.name}"])
+    graph = MapGraph(builder="sequence", sources=[f"sim:{variant.world}:{variant.route.name}"])
     builder = SequenceBuilder(graph, params)
     places: dict[str, Place] = {}
     images: dict[str, NDArray[np.uint8]] = {}
@@ -277,7 +305,7 @@ def reference_pass(stops: int | None = None, pans: int | None = None, params: Pa
         build_s += time.perf_counter() - t0
 
     photograph()
-    for cmd in route_commands(start, read_waypoints(ROUTE)):
+    for cmd in route_commands(start, read_waypoints(variant.route)):
         if stops is not None and len(stop_poses) >= stops:
             break
         if cmd.kind is CommandKind.TURN:
@@ -296,7 +324,7 @@ def reference_pass(stops: int | None = None, pans: int | None = None, params: Pa
     for v in sample:
         sift(v.image)
     sift_ms = (time.perf_counter() - t0) * 1e3 / len(sample)
-    return Reference(graph, index, params, views, stop_poses, build_s, train_s, sift_ms)
+    return Reference(graph, index, params, views, stop_poses, build_s, train_s, sift_ms, variant)
 
 
 def motion_blur(image: NDArray[np.uint8], length_px: float, angle_rad: float) -> NDArray[np.uint8]:
@@ -359,8 +387,8 @@ def query_pass(ref: Reference, stops: int | None = None, pans: int = QUERY_PANS)
         stops: the first this many query stops (None: one between each pair of reference stops).
         pans: views per query stop, ``360 / pans`` deg apart from a per-stop start, each jittered.
     """
-    rng = np.random.default_rng(SEED + 1)
-    world = query_world(load_world(WORLD))
+    rng = np.random.default_rng(ref.variant.seed + 1)
+    world = query_world(load_world(ref.variant.world), ref.variant.moves)
     scene, camera = Scene.from_world(world), query_camera()
     effects = SensorEffects(exposure=EXPOSURE, noise_std=0.0)  # noise after the blur (degrade)
     height = RobotModel().camera_height_m
@@ -418,11 +446,71 @@ def _from_localisation(r: Localisation | None) -> Answer:
 
 
 def localiser_method(params: Params | None = None) -> Method:
-    """The product's localiser with ``params`` (default: the map's), one image at a time."""
+    """The product's localiser with ``params`` (default: the map's), one image at a time.
+
+    When ``params`` asks for another global descriptor than the map's index, the factory trains
+    an index for it (not timed), as ``graph build`` with those params would.
+    """
 
     def make(ref: Reference) -> Run:
-        loc = Localiser(ref.graph, ref.index, params or ref.params)
+        p = params or ref.params
+        index = ref.index
+        if p.localise != ref.params.localise:
+            index = train_index(ref.graph, p.localise)
+        loc = Localiser(ref.graph, index, p)
         return single_image(lambda q: _from_localisation(_localise(loc, q)))
+
+    return make
+
+
+def _similarity_answer(sims: F32, keys: Sequence[Key]) -> Answer:
+    order = np.argsort(-sims, kind="stable")[:TOP_K]
+    return Answer(tuple(keys[i] for i in order), float(sims[order[0]]))
+
+
+def global_method(describe: Callable[[NDArray[np.uint8]], F32]) -> Method:
+    """The stored views ranked by the cosine of one global descriptor (``describe``: image -> unit vector)."""
+
+    def make(ref: Reference) -> Run:
+        stored = np.stack([describe(v.image) for v in ref.views])
+        keys = [v.key for v in ref.views]
+        return single_image(lambda q: _similarity_answer(stored @ describe(q.image), keys))
+
+    return make
+
+
+def _thumbnail(image: NDArray[np.uint8]) -> F32:
+    return thumbnail_descriptor(working_grey(image, 160), THUMB_WIDTH_PX, THUMB_PATCH_PX)
+
+
+def _colour(image: NDArray[np.uint8]) -> F32:
+    return colour_descriptor(image, 160, *COLOUR_BINS)
+
+
+def _zscore(x: F32) -> F32:
+    return np.asarray((x - x.mean()) / (x.std() + 1e-9), np.float32)
+
+
+def fusion_method(weights: dict[str, float]) -> Method:
+    """Dense VLAD (the map's index) fused with thumbnail and colour cues, each cue's similarities z-scored per query."""
+
+    def make(ref: Reference) -> Run:
+        index = ref.index if ref.index.descriptor == "dense" else train_index(ref.graph, replace(
+            ref.params.localise, descriptor="dense"))  # fmt: skip
+        cues = {"thumbnail": _thumbnail, "colour": _colour}
+        stored = {name: np.stack([cues[name](v.image) for v in ref.views]) for name in weights}
+        row = {(int(a), int(b)): i for i, (a, b) in enumerate(index.keys)}
+        order = [row[v.key] for v in ref.views]
+        vectors = index.vectors[order]
+        keys = [v.key for v in ref.views]
+
+        def answer(q: Query) -> Answer:
+            fused = _zscore(vectors @ index.encode_image(q.image))
+            for name, w in weights.items():
+                fused = fused + w * _zscore(stored[name] @ cues[name](q.image))
+            return _similarity_answer(fused, keys)
+
+        return single_image(answer)
 
     return make
 
@@ -498,10 +586,25 @@ def _no_verify(p: Params) -> Params:
     return replace(p, localise=replace(p.localise, verify="none"))
 
 
+def _descriptor(p: Params, descriptor: str, verify_min_width_px: int | None = None) -> Params:
+    loc = replace(p.localise, descriptor=descriptor)
+    if verify_min_width_px is not None:
+        loc = replace(loc, verify_min_width_px=verify_min_width_px)
+    return replace(p, localise=loc)
+
+
+THUMB_WIDTH_PX, THUMB_PATCH_PX = 24, 12  # the thumbnail's best on the validation variant (0.505; 32/8 0.452)
+COLOUR_BINS = (8, 3, 8)  # hue x saturation, grey: the colour histogram's best on validation (0.081)
+
 METHODS: dict[str, Method] = {
     "brute force (baseline)": brute_force,
+    "localiser (SIFT VLAD, before)": localiser_method(_descriptor(Params(), "sift", 0)),
     "localiser": localiser_method(),
-    "localiser, no verification": localiser_method(_no_verify(Params())),
+    "localiser, verified re-rank": localiser_method(_descriptor(Params(), "dense", 0)),
+    "thumbnail (patch-normalised)": global_method(_thumbnail),
+    "colour histogram": global_method(_colour),
+    "fusion: dense + thumbnail": fusion_method({"thumbnail": 0.2}),
+    "fusion: dense + thumb + colour": fusion_method({"thumbnail": 0.2, "colour": 0.1}),
     "sequence HMM": sequence_method(causal=False),
     "sequence HMM (causal)": sequence_method(causal=True),
 }
@@ -549,10 +652,11 @@ def evaluate(ref: Reference, queries: Sequence[Query], methods: dict[str, Method
 
 
 def bench(ref_stops: int | None = None, ref_pans: int | None = None, query_stops: int | None = None,
-          query_pans: int = QUERY_PANS, methods: dict[str, Method] | None = None) -> Bench:  # fmt: skip
+          query_pans: int = QUERY_PANS, methods: dict[str, Method] | None = None, variant: Variant = LAB
+          ) -> Bench:  # fmt: skip
     """Both passes and every method (the defaults: the whole benchmark)."""
     t0 = time.perf_counter()
-    ref = reference_pass(ref_stops, ref_pans)
+    ref = reference_pass(ref_stops, ref_pans, variant=variant)
     queries, native_ms, upsampled_ms = query_pass(ref, query_stops, query_pans)
     answerable = sum(any(v.place.near(q.place) for v in ref.views) for q in queries)
     results = evaluate(ref, queries, methods)
@@ -592,10 +696,10 @@ def rows() -> list[Row]:
 
 def print_table(b: Bench) -> None:
     ref = b.reference
-    print(f"localise-hard ({WORLD}): {_setting(b)}")
+    print(f"localise-hard ({ref.variant.name}): {_setting(b)}")
     print(f"  queries: k1 {QUERY_K1}, {QUERY_HFOV_DEG:.0f} deg nominal, exposure {EXPOSURE}, lamps x{LAMP_GAINS}, "
           f"blur {BLUR_PX[0]:.0f}-{BLUR_PX[1]:.0f} px, noise {NOISE_STD}, JPEG {QUERY_JPEG}, "
-          f"{OFFSET_M[0]}-{OFFSET_M[1]} m off the route, {len(MOVES)} obstacles moved")  # fmt: skip
+          f"{OFFSET_M[0]}-{OFFSET_M[1]} m off the route, {len(ref.variant.moves)} obstacles moved")  # fmt: skip
     print(f"  map: {len(ref.graph.nodes)} nodes, {len(ref.graph.edges)} edges, built in {ref.build_s:.1f} s "
           f"(SIFT, relative poses); train_index {ref.train_s:.1f} s")  # fmt: skip
     print(f"{'method':<30} {'recall@1':>9} {'recall@5':>9} {'PR AUC':>7} {'ms/query':>9}")
@@ -609,8 +713,7 @@ def print_table(b: Bench) -> None:
 
 
 def main(argv: list[str]) -> None:
-    del argv
-    print_table(bench())
+    print_table(bench(variant=VALIDATION if "--validation" in argv else LAB))
 
 
 if __name__ == "__main__":

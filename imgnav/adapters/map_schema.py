@@ -16,6 +16,9 @@ load is a few dozen whole-dataset reads sliced in numpy (see the README section 
     /edges            a, b int32 (E,), yaw_rad, direction_rad, distance_m float64, source str,
                       kind str, inliers int32, view_a, view_b int32, stamp_ns int64,
                       weight_s08, weight_m07 float64
+    /index            (optional) centres float32, mean, components, vectors float16, keys int64;
+                      attrs root_sift, descriptor ("dense" or "sift"; absent in older maps: "sift"),
+                      dense_width_px, dense_step_px, dense_sizes_px, dense_query_crop (dense only)
 
 Features are stored uncompressed in chunks of :data:`FEATURE_CHUNK_ROWS` rows. Measured on a
 200-node map of SIFT-like features and 16 kB JPEGs (``python benchmarks/run.py map``): gzip made
@@ -42,6 +45,7 @@ from numpy.typing import NDArray
 
 from imgnav.errors import MappingError
 from imgnav.graph.model import Edge, EdgeKind, Features, MapGraph, Node, NodeFlag, PoseSource, RelativePose, View
+from imgnav.localise.global_descriptors import DenseParams
 from imgnav.localise.index import RetrievalIndex
 from imgnav.session import Pose2D
 
@@ -147,6 +151,12 @@ INDEX_HALF = ("mean", "components", "vectors")  # stored as float16, read back a
 
 def write_index(g: h5py.Group, index: RetrievalIndex) -> None:
     g.attrs["root_sift"] = bool(index.root_sift)
+    g.attrs["descriptor"] = index.descriptor  # absent in maps before issue 23: read as "sift"
+    if index.descriptor == "dense":
+        g.attrs["dense_width_px"] = int(index.dense.width_px)
+        g.attrs["dense_step_px"] = int(index.dense.step_px)
+        g.attrs["dense_sizes_px"] = np.asarray(index.dense.sizes_px, np.float64)
+        g.attrs["dense_query_crop"] = float(index.dense.query_crop)
     for name, data in (("centres", index.centres), ("mean", index.mean), ("components", index.components),
                        ("vectors", index.vectors), ("keys", index.keys)):  # fmt: skip
         g.create_dataset(name, data=data.astype(np.float16) if name in INDEX_HALF else data)
@@ -270,10 +280,19 @@ def read_sources(attrs: h5py.AttributeManager) -> list[str]:
 
 def read_index(g: h5py.Group, path: Path) -> RetrievalIndex:
     """The retrieval index of an ``/index`` group; MappingError when its arrays disagree."""
+    descriptor = str_attr(g.attrs, "descriptor") if "descriptor" in g.attrs else "sift"  # older maps: SIFT VLAD
+    if descriptor not in ("dense", "sift"):
+        msg = f"{path.name}: the retrieval index's descriptor {descriptor!r} is unknown to this version; {BUILD_HINT}"
+        raise MappingError(msg)
+    dense = DenseParams()
+    if descriptor == "dense":
+        dense = DenseParams(int(g.attrs["dense_width_px"]), int(g.attrs["dense_step_px"]),
+                            tuple(float(x) for x in np.atleast_1d(g.attrs["dense_sizes_px"])),
+                            float(g.attrs["dense_query_crop"]))  # fmt: skip
     index = RetrievalIndex(
         np.asarray(g["centres"][()], np.float32), np.asarray(g["mean"][()], np.float32),
         np.asarray(g["components"][()], np.float32), np.asarray(g["vectors"][()], np.float32),
-        np.asarray(g["keys"][()], np.int64).reshape(-1, 2), bool(g.attrs["root_sift"]),
+        np.asarray(g["keys"][()], np.int64).reshape(-1, 2), bool(g.attrs["root_sift"]), descriptor, dense,
     )  # fmt: skip
     if len(index.vectors) != len(index.keys) or index.vectors.shape[1] != index.components.shape[0]:
         msg = f"{path.name}: the retrieval index is inconsistent (vectors and keys differ); {BUILD_HINT}"

@@ -8,6 +8,18 @@ L2-normalised; a PCA learned on the map's own views projects it to ``pca_dims`` 
 inner product over the stacked vectors (one BLAS matrix-vector product, memory-bound: a few ms
 at 100k images of 192 floats on one core), so no approximate index is needed at these sizes.
 
+Two descriptors feed the VLAD (``LocaliseParams.descriptor``, recorded in the index):
+
+- ``"dense"`` (the default): upright RootSIFT on a regular grid of every image brought to one
+  working size (:mod:`imgnav.localise.global_descriptors`), over its own vocabulary, and the PCA
+  whitened (each component divided by its singular value, folded into ``components``). It is
+  computed from the image (a stored view's JPEG, a query's pixels: :class:`QueryFeatures`), so it
+  does not depend on where SIFT's detector fires, which a blurred 160x120 wide-angle frame changes
+  (``benchmarks/localise_hard.py``: recall@1 of the shortlist's first 0.82 against 0.48 on its
+  validation set).
+- ``"sift"``: the map's own detected SIFT features (each view's ``features``), as before; maps
+  whose index has no ``descriptor`` attribute are read as this, and keep working.
+
 The index grows with the map: :meth:`RetrievalIndex.add` encodes new views with the vocabulary
 and PCA learned when the index was created (``train``); retraining is only needed when the place
 changes a lot.
@@ -15,6 +27,7 @@ changes a lot.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import cv2
@@ -23,10 +36,44 @@ from numpy.typing import NDArray
 
 from imgnav.errors import LocalisationError
 from imgnav.graph.features import descriptor_matrix
-from imgnav.graph.model import Features, MapGraph
+from imgnav.graph.model import Features, MapGraph, View
+from imgnav.localise.global_descriptors import DenseParams, centre_crop, dense_sift, valid_area, working_grey
 from imgnav.params import LocaliseParams
 
 F32 = NDArray[np.float32]
+DESCRIPTORS = ("dense", "sift")
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class QueryFeatures(Features):
+    """A query's SIFT features with the image they came from (a dense index encodes the image)."""
+
+    image: NDArray[np.uint8] | None = None
+
+
+def dense_params(params: LocaliseParams) -> DenseParams:
+    """The dense descriptor's settings in ``params``."""
+    return DenseParams(params.dense_width_px, params.dense_step_px, (params.dense_size_px,), params.dense_query_crop)
+
+
+def dense_descriptors(image: NDArray[np.uint8], dense: DenseParams, crop: float = 1.0) -> F32:
+    """(N, 128) grid RootSIFT of an image (or its centre ``crop``) at the working size, inside its valid area."""
+    grey = working_grey(centre_crop(image, crop), dense.width_px)
+    return dense_sift(grey, dense.step_px, dense.sizes_px, valid_area(grey))
+
+
+def query_descriptor_sets(image: NDArray[np.uint8], dense: DenseParams) -> list[F32]:
+    """A query's dense descriptors: of the whole image, and of its centre ``dense.query_crop`` (when below 1)."""
+    crops = [1.0] if dense.query_crop >= 1.0 else [1.0, dense.query_crop]
+    return [dense_descriptors(image, dense, c) for c in crops]
+
+
+def view_image(view: View) -> NDArray[np.uint8] | None:
+    """A stored view's image decoded from its JPEG; None when it does not decode."""
+    if not view.jpeg:
+        return None
+    img = cv2.imdecode(np.frombuffer(view.jpeg, np.uint8), cv2.IMREAD_COLOR)
+    return None if img is None or img.size == 0 else np.asarray(img, np.uint8)
 
 
 def vlad(descriptors: F32, centres: F32) -> F32:
@@ -56,6 +103,8 @@ class RetrievalIndex:
         vectors: (V, P) float32 unit vectors, one per stored view.
         keys: (V, 2) int64 (node id, view index) of each vector.
         root_sift: whether descriptors were RootSIFT-transformed (must match at query time).
+        descriptor: "dense" (grid RootSIFT of the image) or "sift" (the view's detected SIFT).
+        dense: the dense descriptor's settings (unused for "sift").
     """
 
     centres: F32
@@ -64,6 +113,8 @@ class RetrievalIndex:
     vectors: F32 = field(default_factory=lambda: np.zeros((0, 0), np.float32))
     keys: NDArray[np.int64] = field(default_factory=lambda: np.zeros((0, 2), np.int64))
     root_sift: bool = True
+    descriptor: str = "sift"
+    dense: DenseParams = field(default_factory=DenseParams)
 
     def __post_init__(self) -> None:
         if self.vectors.size == 0:
@@ -72,18 +123,66 @@ class RetrievalIndex:
     def __len__(self) -> int:
         return int(self.vectors.shape[0])
 
-    def encode(self, features: Features) -> F32:
-        """The projected unit vector of one image's features."""
-        v = vlad(descriptor_matrix(features, self.root_sift), self.centres)
+    def encode_descriptors(self, descriptors: F32) -> F32:
+        """The projected unit vector of one image's (N, 128) float descriptors (RootSIFT, detected or dense)."""
+        v = vlad(descriptors, self.centres)
         p = self.components @ (v - self.mean)
         n = float(np.linalg.norm(p))
         return (p / n if n > 0 else p).astype(np.float32)
 
-    def add(self, node_id: int, views: list[Features]) -> None:
+    def encode(self, features: Features) -> F32:
+        """The projected unit vector of one query: its SIFT, or (dense) the image a :class:`QueryFeatures` carries.
+
+        Raises:
+            LocalisationError: a dense index given features without their image.
+        """
+        if self.descriptor == "sift":
+            return self.encode_descriptors(descriptor_matrix(features, self.root_sift))
+        image = features.image if isinstance(features, QueryFeatures) else None
+        if image is None:
+            msg = ("the map's retrieval index describes images (dense descriptors), and this query has SIFT "
+                   "features only; extract them with Localiser.features(image)")  # fmt: skip
+            raise LocalisationError(msg)
+        return self.encode_image(image)
+
+    def encode_image(self, image: NDArray[np.uint8]) -> F32:
+        """The projected unit vector of a query image (the index must be dense).
+
+        The normalised sum of the vectors of the whole image and of its centre ``dense.query_crop``:
+        a query camera wider than the map's sees more at its borders than any stored view (the
+        hard benchmark's 61 deg lens against the map's 50), and the sum's cosine is the mean of the
+        two cosines, one search.
+        """
+        if self.descriptor != "dense":
+            msg = "encode_image needs a dense index; a SIFT index encodes features (encode)"
+            raise LocalisationError(msg)
+        return self.encode_sets(query_descriptor_sets(image, self.dense))
+
+    def encode_sets(self, sets: Sequence[F32]) -> F32:
+        """The normalised sum of the projected vectors of several descriptor sets of one query."""
+        total = np.sum([self.encode_descriptors(d) for d in sets], axis=0)
+        n = float(np.linalg.norm(total))
+        return np.asarray(total / n if n > 0 else total, np.float32)
+
+    def encode_view(self, view: View) -> F32:
+        """The projected unit vector of a stored view (dense: from its JPEG).
+
+        Raises:
+            LocalisationError: a dense index and a view whose image does not decode.
+        """
+        if self.descriptor == "sift":
+            return self.encode(view.features)
+        image = view_image(view)
+        if image is None:
+            msg = f"view {view.frame_id}: its stored image does not decode, and the dense index needs it"
+            raise LocalisationError(msg)
+        return self.encode_descriptors(dense_descriptors(image, self.dense))
+
+    def add(self, node_id: int, views: Sequence[View]) -> None:
         """Append a node's views (the index grows as the map does)."""
         if not views:
             return
-        vecs = np.stack([self.encode(f) for f in views])
+        vecs = np.stack([self.encode_view(v) for v in views])
         keys = np.array([(node_id, i) for i in range(len(views))], np.int64)
         self.vectors = np.vstack([self.vectors, vecs])
         self.keys = np.vstack([self.keys, keys])
@@ -93,7 +192,7 @@ class RetrievalIndex:
         done = int(self.keys[:, 0].max()) + 1 if len(self.keys) else 0
         before = len(self)
         for node in graph.nodes[done:]:
-            self.add(node.node_id, [v.features for v in node.views])
+            self.add(node.node_id, node.views)
         return len(self) - before
 
     def search(self, query: F32, k: int) -> tuple[NDArray[np.int64], F32]:
@@ -110,35 +209,57 @@ class RetrievalIndex:
 def train_index(graph: MapGraph, params: LocaliseParams, root_sift: bool = True, seed: int = 0) -> RetrievalIndex:
     """Learn the vocabulary and PCA from the map's own views, then index every view.
 
+    ``params.descriptor`` picks the descriptor; "dense" falls back to "sift" when a view's stored
+    image does not decode (a map saved without images), which the index's ``descriptor`` says.
+
     Raises:
-        LocalisationError: the map has too few descriptors for the vocabulary.
+        LocalisationError: the map has too few descriptors for the vocabulary, or an unknown descriptor.
     """
-    views = [(n.node_id, i, v.features) for n in graph.nodes for i, v in enumerate(n.views)]
-    descs = [descriptor_matrix(f, root_sift) for _n, _i, f in views if len(f)]
-    total = sum(len(d) for d in descs)
-    if total < params.vocabulary_size * 4:
-        msg = (f"the map has {total} descriptors, too few for a {params.vocabulary_size}-word vocabulary; "
+    if params.descriptor not in DESCRIPTORS:
+        msg = f"localise.descriptor must be one of {', '.join(DESCRIPTORS)}, got {params.descriptor!r}"
+        raise LocalisationError(msg)
+    views = [(n.node_id, i, v) for n in graph.nodes for i, v in enumerate(n.views)]
+    descriptor, dense = params.descriptor, dense_params(params)
+    sets: list[F32] = []
+    if descriptor == "dense":
+        for _n, _i, v in views:
+            image = view_image(v)
+            if image is None:
+                descriptor, sets = "sift", []
+                break
+            sets.append(dense_descriptors(image, dense))
+    if descriptor == "sift":
+        sets = [descriptor_matrix(v.features, root_sift) for _n, _i, v in views]
+    words = params.vocabulary_size if descriptor == "sift" else params.dense_vocabulary_size
+    total = sum(len(d) for d in sets)
+    if total < words * 4:
+        msg = (f"the map has {total} descriptors, too few for a {words}-word vocabulary; "
                "map more of the place first")  # fmt: skip
         raise LocalisationError(msg)
     rng = np.random.default_rng(seed)
-    pool = np.vstack(descs)
+    pool = np.vstack([d for d in sets if len(d)])
     if len(pool) > params.train_max_descriptors:
         pool = pool[rng.choice(len(pool), params.train_max_descriptors, replace=False)]
     cv2.setRNGSeed(seed)
     criteria = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 20, 1e-4)
-    _compact, _labels, centres = cv2.kmeans(pool, params.vocabulary_size, None, criteria, 1,  # type: ignore[call-overload]
+    _compact, _labels, centres = cv2.kmeans(pool, words, None, criteria, 1,  # type: ignore[call-overload]
                                             cv2.KMEANS_PP_CENTERS)  # fmt: skip
     centres = np.asarray(centres, np.float32)
-    raw = np.stack([vlad(descriptor_matrix(f, root_sift), centres) for _n, _i, f in views])
+    raw = np.stack([vlad(d, centres) for d in sets])
     mean = raw.mean(axis=0)
-    _u, _s, vt = np.linalg.svd(raw - mean, full_matrices=False)
-    components = vt[: min(params.pca_dims, vt.shape[0])].astype(np.float32)
-    index = RetrievalIndex(centres, mean.astype(np.float32), components, root_sift=root_sift)
+    _u, s, vt = np.linalg.svd(raw - mean, full_matrices=False)
+    dims = min(params.pca_dims, vt.shape[0])
+    components = vt[:dims].astype(np.float32)
+    if descriptor == "dense":  # whitened: each component over its singular value (floored: rank-deficient stay finite)
+        components = (components / np.maximum(s[:dims], 1e-3 * s[0])[:, None]).astype(np.float32)
+    index = RetrievalIndex(centres, mean.astype(np.float32), components, root_sift=root_sift, descriptor=descriptor,
+                           dense=dense)  # fmt: skip
     proj = (raw - mean) @ components.T
     proj /= np.maximum(np.linalg.norm(proj, axis=1, keepdims=True), 1e-12)
     index.vectors = proj.astype(np.float32)
-    index.keys = np.array([(n, i) for n, i, _f in views], np.int64).reshape(-1, 2)
+    index.keys = np.array([(n, i) for n, i, _v in views], np.int64).reshape(-1, 2)
     return index
 
 
-__all__ = ["RetrievalIndex", "train_index", "vlad"]
+__all__ = ["DESCRIPTORS", "QueryFeatures", "RetrievalIndex", "dense_descriptors", "dense_params",
+           "query_descriptor_sets", "train_index", "view_image", "vlad"]  # fmt: skip

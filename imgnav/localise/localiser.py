@@ -4,6 +4,11 @@ The papers match the query against every stored image. Here the retrieval index 
 shortlist (:mod:`imgnav.localise.index`), and each candidate is matched with the ratio test and,
 with ``verify = "fundamental"``, re-scored by the RANSAC inliers of a fundamental matrix; the
 candidate with the highest score wins. Below ``min_score`` the answer is "not localised".
+
+Queries narrower than ``verify_min_width_px`` (a 160x120 camera) are still matched and verified
+(their score says whether they are localised), but ranked by the global similarity alone: at that
+size the verified matches removed correct answers more often than wrong ones
+(``benchmarks/localise_hard.py --validation``).
 """
 
 from __future__ import annotations
@@ -17,7 +22,7 @@ from numpy.typing import NDArray
 from imgnav.errors import LocalisationError
 from imgnav.graph.features import SiftExtractor, descriptor_matrix, ratio_matches
 from imgnav.graph.model import Features, MapGraph
-from imgnav.localise.index import RetrievalIndex
+from imgnav.localise.index import QueryFeatures, RetrievalIndex
 from imgnav.params import Params
 
 
@@ -98,16 +103,26 @@ class Localiser:
         self.extract = SiftExtractor(params.features)
 
     def features(self, image_bgr: NDArray[np.uint8]) -> Features:
-        """SIFT of a query, upsampled first when it is narrower than ``min_detect_width_px``."""
+        """SIFT of a query, upsampled first when it is narrower than ``min_detect_width_px``, with the image.
+
+        The image travels with the features (:class:`QueryFeatures`): a dense index encodes it, and
+        its width picks the ranking rule.
+        """
         width = image_bgr.shape[1]
         scale = self.params.localise.min_detect_width_px / width if width else 1.0
         if scale <= 1.0:
-            return self.extract(image_bgr)
+            feats = self.extract(image_bgr)
+            return QueryFeatures(feats.keypoints, feats.descriptors, image_bgr)
         big = np.asarray(cv2.resize(image_bgr, None, fx=scale, fy=scale, interpolation=cv2.INTER_LINEAR), np.uint8)
         feats = self.extract(big)
         kp = feats.keypoints.copy()
         kp[:, :3] /= scale  # back to the query's pixels (x, y, size)
-        return Features(kp, feats.descriptors)
+        return QueryFeatures(kp, feats.descriptors, image_bgr)
+
+    def by_similarity(self, query: Features) -> bool:
+        """Whether this query is ranked by global similarity alone (its image narrower than ``verify_min_width_px``)."""
+        image = query.image if isinstance(query, QueryFeatures) else None
+        return image is not None and image.shape[1] < self.params.localise.verify_min_width_px
 
     def shortlist(self, query: Features, k: int | None = None, vector: NDArray[np.float32] | None = None
                   ) -> list[Candidate]:  # fmt: skip
@@ -121,6 +136,8 @@ class Localiser:
             stored = self.graph.nodes[node].views[view]
             matches, score, _pairs = verified_score(query, stored.features, self.params)
             out.append(Candidate(node, view, stored.frame_id, float(sim), matches, score))
+        if self.by_similarity(query):
+            return out  # the search's order: best similarity first
         return rerank(out, self.params.localise.similarity_weight)
 
     def localise(self, query_id: str, query: Features, top_k: int = 5, vector: NDArray[np.float32] | None = None
@@ -176,7 +193,10 @@ class Localiser:
                 sim = float(sims[order.index(qi), table[ni, j]])
                 cands.append((qi, Candidate(node.node_id, j, stored.frame_id, sim, matches, score)))
             scored.append((sum(c.score for _qi, c in cands), float(totals[ni, r]), cands))
-        scored.sort(key=lambda t: (-t[0], -t[1]))
+        if all(self.by_similarity(f) for _fid, _pan, f in views):  # small images: global similarity alone
+            scored.sort(key=lambda t: -t[1])
+        else:
+            scored.sort(key=lambda t: (-t[0], -t[1]))
         total, _sim, best = scored[0]
         ok = total >= self.params.localise.min_score
         answers: dict[int, Localisation] = {}
