@@ -177,7 +177,7 @@ def _bench(params: Params) -> Bench:
 def _prefix(index: RetrievalIndex, size: int) -> RetrievalIndex:
     """The first ``size`` stored views (array views, no copies)."""
     return RetrievalIndex(index.centres, index.mean, index.components, index.vectors[:size], index.keys[:size],
-                          index.root_sift, index.descriptor, index.dense)  # fmt: skip
+                          index.root_sift, index.descriptor, index.dense, index.vocabularies)  # fmt: skip
 
 
 def _correct(bench: Bench, key: tuple[int, int] | None, query: Query) -> bool:

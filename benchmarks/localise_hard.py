@@ -57,15 +57,32 @@ a per-query function, and a method that needs other features extracts them from 
 (inside its timed call) and from ``StoredView.image`` (in its factory, not timed).
 
 - ``localiser``: the product's :class:`imgnav.localise.localiser.Localiser` with default
-  :class:`imgnav.params.Params` (VLAD shortlist, ratio test, fundamental-matrix verification, a
-  re-rank); confidence: the best candidate's verified score, which ``min_score`` thresholds.
-- ``localiser, no verification``: the same with ``localise.verify = "none"``.
+  :class:`imgnav.params.Params`: the dense VLAD index (:mod:`imgnav.localise.global_descriptors`),
+  and at 160x120 (below ``verify_min_width_px``) the shortlist in similarity order, each
+  candidate still verified; confidence: the best candidate's verified score, which ``min_score``
+  thresholds.
+- ``localiser (SIFT VLAD, before)``: ``localise.descriptor = "sift"`` (VLAD of the detected SIFT,
+  its own index trained in the factory) with the verified re-rank at every size: the localiser
+  before issue 23, item 2.
+- ``localiser, verified re-rank``: the dense index with the verified re-rank at every size.
+- ``thumbnail (patch-normalised)`` and ``colour histogram``: one global descriptor each
+  (:func:`~imgnav.localise.global_descriptors.thumbnail_descriptor`,
+  :func:`~imgnav.localise.global_descriptors.colour_descriptor`), cosine ranking.
+- ``fusion: ...``: the dense index's cosines fused with those cues', each z-scored over the
+  stored views per query (weights ``THUMB``/``COLOUR`` from the validation sweep).
 - ``brute force``: every stored view matched to the query by Lowe's ratio test ([M07] Eq. 4
   without verification), most matches wins; confidence: that count. The baseline.
 - ``sequence HMM`` and ``sequence HMM (causal)``: the localiser's candidates re-decided by
   :func:`imgnav.localise.sequence.hmm_nodes` over the queries in route order (``imgnav localise
   --sequence``, smoothed or forward only), the answer the chosen node's best-matching view, as
   :mod:`imgnav.api.localise_run` does; confidence: that view's verified score.
+
+Validation (``python benchmarks/localise_hard.py --validation``, :data:`VALIDATION`): the same
+recipe in the office world along ``sample_runs/routes/office.csv``, its own furniture moved and
+other seeds (94 stops, 752 views, 186 queries). Every setting of the dense descriptor (working
+size, grid step and size, vocabulary, whitening, the query's centre crop, the ranking rule at
+160x120) and the fusion weights were chosen on it, never on the reported lab set; the figures
+are in ``docs/localise.md`` ("Low-resolution and wide-angle cameras").
 
 Nothing here is a test; ``tests/benchmarks/test_localise_hard.py`` runs it at a toy size.
 """

@@ -35,7 +35,7 @@ def _half(index: RetrievalIndex) -> RetrievalIndex:
         return a.astype(np.float16).astype(np.float32)
 
     return RetrievalIndex(index.centres, r(index.mean), r(index.components), r(index.vectors), index.keys,
-                          index.root_sift)  # fmt: skip
+                          index.root_sift, index.descriptor, index.dense, index.vocabularies)  # fmt: skip
 
 
 def main() -> None:

@@ -102,16 +102,19 @@ class LocaliseParams:
     train_max_descriptors: int = 50_000  # descriptors sampled to learn the vocabulary
     # The global descriptor (imgnav/localise/global_descriptors.py): "dense" grid RootSIFT of each image at one
     # working size, or "sift" (VLAD of the detected SIFT, the maps before issue 23). Settings chosen on the
-    # validation variant of benchmarks/localise_hard.py (office world): dense recall@1 0.82 against SIFT's 0.48
+    # validation variant of benchmarks/localise_hard.py (office world): localiser recall@1 0.866 against SIFT's
+    # 0.425 (figures: docs/localise.md "Low-resolution and wide-angle cameras")
     descriptor: str = "dense"
     dense_width_px: int = 160  # working width (px): map views shrunk to it, 160x120 queries as they are
     dense_step_px: int = 4  # grid spacing at the working width (px): 4 px 0.823 whitened, 6 px 0.823, 8 px 0.796
-    dense_size_px: float = 6.0  # keypoint diameter (px; the descriptor's window is about 6x it): 6 beat 8-12
+    dense_size_px: float = 6.0  # keypoint diameter (px; 4 x 4 cells of 1.5x it): 6 beat 8-12 and 4+8+12
     dense_query_crop: float = 0.8  # a query's vector: the mean of its whole image's and its centre 0.8's (a wider
     # query lens sees more than the map): validation recall@1 0.887 against 0.790 whole only (0.9: 0.876 alone)
+    dense_vocabularies: int = 1  # dense VLAD over this many k-means vocabularies, one whitened PCA over them:
+    # validation 0.876 (1), 0.876 (2), 0.890 (3) for 1x, 2x, 3x the index's fixed bytes and VLAD time
     dense_vocabulary_size: int = 128  # dense VLAD words (its own k-means): 128 0.823, 64 0.801, 32 0.774
     verify_min_width_px: int = 320  # narrower queries are ranked by global similarity alone (verification at
-    # 160x120 removed correct matches: validation recall@1 0.823 by similarity, 0.801 re-ranked by inliers)
+    # 160x120 removed correct matches: validation localiser recall@1 0.866 by similarity, 0.828 re-ranked)
     shortlist: int = 5  # stored images the global search proposes for verification
     verify: str = "fundamental"  # "fundamental" (RANSAC inliers re-rank) or "none" (ratio-test matches)
     min_score: int = 15  # [M07] Eq. 4: below this many verified matches the answer is "not localised"

@@ -18,7 +18,8 @@ load is a few dozen whole-dataset reads sliced in numpy (see the README section 
                       weight_s08, weight_m07 float64
     /index            (optional) centres float32, mean, components, vectors float16, keys int64;
                       attrs root_sift, descriptor ("dense" or "sift"; absent in older maps: "sift"),
-                      dense_width_px, dense_step_px, dense_sizes_px, dense_query_crop (dense only)
+                      dense_width_px, dense_step_px, dense_sizes_px, dense_query_crop, vocabularies
+                      (dense only; centres then stack that many vocabularies)
 
 Features are stored uncompressed in chunks of :data:`FEATURE_CHUNK_ROWS` rows. Measured on a
 200-node map of SIFT-like features and 16 kB JPEGs (``python benchmarks/run.py map``): gzip made
@@ -157,6 +158,7 @@ def write_index(g: h5py.Group, index: RetrievalIndex) -> None:
         g.attrs["dense_step_px"] = int(index.dense.step_px)
         g.attrs["dense_sizes_px"] = np.asarray(index.dense.sizes_px, np.float64)
         g.attrs["dense_query_crop"] = float(index.dense.query_crop)
+        g.attrs["vocabularies"] = int(index.vocabularies)
     for name, data in (("centres", index.centres), ("mean", index.mean), ("components", index.components),
                        ("vectors", index.vectors), ("keys", index.keys)):  # fmt: skip
         g.create_dataset(name, data=data.astype(np.float16) if name in INDEX_HALF else data)
@@ -284,8 +286,9 @@ def read_index(g: h5py.Group, path: Path) -> RetrievalIndex:
     if descriptor not in ("dense", "sift"):
         msg = f"{path.name}: the retrieval index's descriptor {descriptor!r} is unknown to this version; {BUILD_HINT}"
         raise MappingError(msg)
-    dense = DenseParams()
+    dense, vocabularies = DenseParams(), 1
     if descriptor == "dense":
+        vocabularies = int(g.attrs["vocabularies"])
         dense = DenseParams(int(g.attrs["dense_width_px"]), int(g.attrs["dense_step_px"]),
                             tuple(float(x) for x in np.atleast_1d(g.attrs["dense_sizes_px"])),
                             float(g.attrs["dense_query_crop"]))  # fmt: skip
@@ -293,6 +296,7 @@ def read_index(g: h5py.Group, path: Path) -> RetrievalIndex:
         np.asarray(g["centres"][()], np.float32), np.asarray(g["mean"][()], np.float32),
         np.asarray(g["components"][()], np.float32), np.asarray(g["vectors"][()], np.float32),
         np.asarray(g["keys"][()], np.int64).reshape(-1, 2), bool(g.attrs["root_sift"]), descriptor, dense,
+        vocabularies,
     )  # fmt: skip
     if len(index.vectors) != len(index.keys) or index.vectors.shape[1] != index.components.shape[0]:
         msg = f"{path.name}: the retrieval index is inconsistent (vectors and keys differ); {BUILD_HINT}"

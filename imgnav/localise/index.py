@@ -15,8 +15,7 @@ Two descriptors feed the VLAD (``LocaliseParams.descriptor``, recorded in the in
   whitened (each component divided by its singular value, folded into ``components``). It is
   computed from the image (a stored view's JPEG, a query's pixels: :class:`QueryFeatures`), so it
   does not depend on where SIFT's detector fires, which a blurred 160x120 wide-angle frame changes
-  (``benchmarks/localise_hard.py``: recall@1 of the shortlist's first 0.82 against 0.48 on its
-  validation set).
+  (``benchmarks/localise_hard.py --validation``: localiser recall@1 0.866 against 0.425).
 - ``"sift"``: the map's own detected SIFT features (each view's ``features``), as before; maps
   whose index has no ``descriptor`` attribute are read as this, and keep working.
 
@@ -81,10 +80,13 @@ def vlad(descriptors: F32, centres: F32) -> F32:
     k, d = centres.shape
     out = np.zeros((k, d), np.float32)
     if len(descriptors):
-        dist = (descriptors * descriptors).sum(1, keepdims=True) - 2.0 * descriptors @ centres.T
-        dist += (centres * centres).sum(1)[None, :]
+        dist = (centres * centres).sum(1)[None, :] - 2.0 * (descriptors @ centres.T)  # + |x|^2: same argmin
         nearest = np.argmin(dist, axis=1)
-        np.add.at(out, nearest, descriptors - centres[nearest])
+        counts = np.bincount(nearest, minlength=k)
+        present = counts > 0
+        starts = (np.cumsum(counts) - counts)[present]  # residual sums by sorted runs: 2x np.add.at's speed
+        out[present] = np.add.reduceat(descriptors[np.argsort(nearest, kind="stable")], starts, axis=0)
+        out -= counts[:, None].astype(np.float32) * centres
     norms = np.linalg.norm(out, axis=1, keepdims=True)
     out = np.where(norms > 0, out / np.maximum(norms, 1e-12), 0.0)  # intra-normalisation
     flat = (np.sign(out) * np.sqrt(np.abs(out))).ravel()  # power law
@@ -92,12 +94,26 @@ def vlad(descriptors: F32, centres: F32) -> F32:
     return (flat / n if n > 0 else flat).astype(np.float32)
 
 
+def multi_vlad(descriptors: F32, centres: F32, vocabularies: int) -> F32:
+    """VLAD of ``descriptors`` over each of ``vocabularies`` equal blocks of ``centres``, stacked, unit norm.
+
+    Several vocabularies, then one whitened PCA over their stack (Jegou and Chum 2012), average
+    out the quantisation noise of any one k-means (validation recall@1 of the dense index, mean
+    of two seeds: 0.876 with one 128-word vocabulary, 0.876 with two, 0.890 with three).
+    """
+    if vocabularies <= 1:
+        return vlad(descriptors, centres)
+    blocks = np.split(centres, vocabularies)
+    return np.concatenate([vlad(descriptors, c) for c in blocks]) / np.float32(np.sqrt(vocabularies))
+
+
 @dataclass(slots=True, eq=False)
 class RetrievalIndex:
     """Vocabulary, PCA and the stacked, projected VLAD vectors of every stored view.
 
     Attributes:
-        centres: (K, 128) float32 k-means centres of RootSIFT descriptors.
+        centres: (K, 128) float32 k-means centres of RootSIFT descriptors; (M K, 128) for M
+            vocabularies (``vocabularies``), each learned from another sample and seed.
         mean: (K * 128,) float32 PCA mean.
         components: (P, K * 128) float32 PCA basis (rows).
         vectors: (V, P) float32 unit vectors, one per stored view.
@@ -115,6 +131,7 @@ class RetrievalIndex:
     root_sift: bool = True
     descriptor: str = "sift"
     dense: DenseParams = field(default_factory=DenseParams)
+    vocabularies: int = 1
 
     def __post_init__(self) -> None:
         if self.vectors.size == 0:
@@ -125,7 +142,7 @@ class RetrievalIndex:
 
     def encode_descriptors(self, descriptors: F32) -> F32:
         """The projected unit vector of one image's (N, 128) float descriptors (RootSIFT, detected or dense)."""
-        v = vlad(descriptors, self.centres)
+        v = multi_vlad(descriptors, self.centres, self.vocabularies)
         p = self.components @ (v - self.mean)
         n = float(np.linalg.norm(p))
         return (p / n if n > 0 else p).astype(np.float32)
@@ -159,8 +176,11 @@ class RetrievalIndex:
         return self.encode_sets(query_descriptor_sets(image, self.dense))
 
     def encode_sets(self, sets: Sequence[F32]) -> F32:
-        """The normalised sum of the projected vectors of several descriptor sets of one query."""
-        total = np.sum([self.encode_descriptors(d) for d in sets], axis=0)
+        """The normalised sum of the projected unit vectors of several descriptor sets of one query."""
+        raw = np.stack([multi_vlad(d, self.centres, self.vocabularies) for d in sets])
+        proj = (raw - self.mean) @ self.components.T  # one pass over the basis for every set
+        proj /= np.maximum(np.linalg.norm(proj, axis=1, keepdims=True), 1e-12)
+        total = proj.sum(axis=0)
         n = float(np.linalg.norm(total))
         return np.asarray(total / n if n > 0 else total, np.float32)
 
@@ -206,11 +226,31 @@ class RetrievalIndex:
         return order.astype(np.int64), sims[order]
 
 
+def _dense_pools(views: Sequence[View], dense: DenseParams, limit: int, count: int, rng: np.random.Generator
+                 ) -> tuple[list[F32], int] | None:  # fmt: skip
+    """``count`` random samples of about ``limit`` dense descriptors each, drawn evenly over the views, and the
+    views' total; None when a view's image does not decode. Only the samples are kept (a dense view
+    holds about 1,100 descriptors: the whole map's would not fit in memory for large maps)."""
+    per_view = max(1, -(-limit // max(len(views), 1)))
+    samples: list[list[F32]] = [[] for _ in range(count)]
+    total = 0
+    for v in views:
+        image = view_image(v)
+        if image is None:
+            return None
+        d = dense_descriptors(image, dense)
+        total += len(d)
+        for sample in samples:
+            sample.append(d[rng.choice(len(d), per_view, replace=False)] if len(d) > per_view else d)
+    return [np.vstack(sample) for sample in samples], total
+
+
 def train_index(graph: MapGraph, params: LocaliseParams, root_sift: bool = True, seed: int = 0) -> RetrievalIndex:
     """Learn the vocabulary and PCA from the map's own views, then index every view.
 
     ``params.descriptor`` picks the descriptor; "dense" falls back to "sift" when a view's stored
     image does not decode (a map saved without images), which the index's ``descriptor`` says.
+    Dense: two passes over the views' images (sample the descriptors, then encode each view).
 
     Raises:
         LocalisationError: the map has too few descriptors for the vocabulary, or an unknown descriptor.
@@ -220,32 +260,42 @@ def train_index(graph: MapGraph, params: LocaliseParams, root_sift: bool = True,
         raise LocalisationError(msg)
     views = [(n.node_id, i, v) for n in graph.nodes for i, v in enumerate(n.views)]
     descriptor, dense = params.descriptor, dense_params(params)
-    sets: list[F32] = []
+    vocabularies = params.dense_vocabularies if descriptor == "dense" else 1
+    rng = np.random.default_rng(seed)
+    got = None
     if descriptor == "dense":
-        for _n, _i, v in views:
-            image = view_image(v)
-            if image is None:
-                descriptor, sets = "sift", []
-                break
-            sets.append(dense_descriptors(image, dense))
-    if descriptor == "sift":
+        got = _dense_pools([v for _n, _i, v in views], dense, params.train_max_descriptors, vocabularies, rng)
+        if got is None:
+            descriptor, vocabularies = "sift", 1
+    sets: list[F32] = []
+    if got is not None:
+        pools, total = got
+    else:
         sets = [descriptor_matrix(v.features, root_sift) for _n, _i, v in views]
+        total = sum(len(d) for d in sets)
     words = params.vocabulary_size if descriptor == "sift" else params.dense_vocabulary_size
-    total = sum(len(d) for d in sets)
     if total < words * 4:
         msg = (f"the map has {total} descriptors, too few for a {words}-word vocabulary; "
                "map more of the place first")  # fmt: skip
         raise LocalisationError(msg)
-    rng = np.random.default_rng(seed)
-    pool = np.vstack([d for d in sets if len(d)])
-    if len(pool) > params.train_max_descriptors:
-        pool = pool[rng.choice(len(pool), params.train_max_descriptors, replace=False)]
-    cv2.setRNGSeed(seed)
+    if got is None:
+        pool = np.vstack([d for d in sets if len(d)])
+        if len(pool) > params.train_max_descriptors:
+            pool = pool[rng.choice(len(pool), params.train_max_descriptors, replace=False)]
+        pools = [pool]
     criteria = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 20, 1e-4)
-    _compact, _labels, centres = cv2.kmeans(pool, words, None, criteria, 1,  # type: ignore[call-overload]
-                                            cv2.KMEANS_PP_CENTERS)  # fmt: skip
-    centres = np.asarray(centres, np.float32)
-    raw = np.stack([vlad(d, centres) for d in sets])
+    blocks = []
+    for m, pool in enumerate(pools):  # several vocabularies: each from its own sample and seed
+        cv2.setRNGSeed(seed + m)
+        _compact, _labels, centres = cv2.kmeans(pool, words, None, criteria, 1,  # type: ignore[call-overload]
+                                                cv2.KMEANS_PP_CENTERS)  # fmt: skip
+        blocks.append(np.asarray(centres, np.float32))
+    centres = np.vstack(blocks)
+    if got is None:
+        raw = np.stack([vlad(d, centres) for d in sets])
+    else:  # the second pass: each view's descriptors again, encoded and dropped
+        raw = np.stack([multi_vlad(dense_descriptors(_decoded(v), dense), centres, vocabularies)
+                        for _n, _i, v in views])  # fmt: skip
     mean = raw.mean(axis=0)
     _u, s, vt = np.linalg.svd(raw - mean, full_matrices=False)
     dims = min(params.pca_dims, vt.shape[0])
@@ -253,7 +303,7 @@ def train_index(graph: MapGraph, params: LocaliseParams, root_sift: bool = True,
     if descriptor == "dense":  # whitened: each component over its singular value (floored: rank-deficient stay finite)
         components = (components / np.maximum(s[:dims], 1e-3 * s[0])[:, None]).astype(np.float32)
     index = RetrievalIndex(centres, mean.astype(np.float32), components, root_sift=root_sift, descriptor=descriptor,
-                           dense=dense)  # fmt: skip
+                           dense=dense, vocabularies=vocabularies)  # fmt: skip
     proj = (raw - mean) @ components.T
     proj /= np.maximum(np.linalg.norm(proj, axis=1, keepdims=True), 1e-12)
     index.vectors = proj.astype(np.float32)
@@ -261,5 +311,13 @@ def train_index(graph: MapGraph, params: LocaliseParams, root_sift: bool = True,
     return index
 
 
-__all__ = ["DESCRIPTORS", "QueryFeatures", "RetrievalIndex", "dense_descriptors", "dense_params",
+def _decoded(view: View) -> NDArray[np.uint8]:
+    image = view_image(view)
+    if image is None:  # it decoded in the first pass
+        msg = f"view {view.frame_id}: its stored image does not decode"
+        raise LocalisationError(msg)
+    return image
+
+
+__all__ = ["DESCRIPTORS", "QueryFeatures", "RetrievalIndex", "dense_descriptors", "dense_params", "multi_vlad",
            "query_descriptor_sets", "train_index", "view_image", "vlad"]  # fmt: skip

@@ -123,6 +123,13 @@ def test_dense_index_finds_a_smaller_copy_of_a_stored_view() -> None:
     assert not loc.by_similarity(loc.features(images[2][1]))  # 320 wide: verified re-rank
 
 
+def test_the_dense_vocabulary_learns_from_an_even_sample_of_the_views() -> None:
+    graph = _graph([[_scene(n)] for n in range(4)])
+    index = train_index(graph, replace(PARAMS, train_max_descriptors=200))  # 50 descriptors from each view
+    assert index.descriptor == "dense" and index.centres.shape == (16, 128)
+    np.testing.assert_allclose(index.encode_view(graph.nodes[3].views[0]), index.vectors[3], atol=1e-4)
+
+
 def test_a_dense_index_needs_the_query_image() -> None:
     graph = _graph([[_scene(n)] for n in range(3)])
     index = train_index(graph, PARAMS)
@@ -141,13 +148,16 @@ def test_views_without_images_fall_back_to_sift() -> None:
 
 def test_the_map_file_keeps_the_descriptor_and_old_maps_read_as_sift(tmp_path: Path) -> None:
     graph = _graph([[_scene(n)] for n in range(3)])
-    index = train_index(graph, PARAMS)
+    index = train_index(graph, replace(PARAMS, dense_vocabularies=2))
+    assert index.vocabularies == 2 and index.centres.shape == (32, 128)
+    for row, (n, j) in enumerate(index.keys):
+        np.testing.assert_allclose(index.encode_view(graph.nodes[n].views[j]), index.vectors[row], atol=1e-4)
     path = tmp_path / "i.h5"
     with h5py.File(path, "w") as f:
         write_index(f.create_group("index"), index)
     with h5py.File(path, "r") as f:
         back = read_index(f["index"], path)
-    assert back.descriptor == "dense" and back.dense == index.dense
+    assert back.descriptor == "dense" and back.dense == index.dense and back.vocabularies == 2
     np.testing.assert_allclose(back.vectors, index.vectors, atol=2e-3)  # stored as float16
     with h5py.File(path, "a") as f:
         del f["index"].attrs["descriptor"]
