@@ -94,6 +94,7 @@ import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
+from itertools import groupby
 from pathlib import Path
 
 import cv2
@@ -109,6 +110,7 @@ from imgnav.graph.model import Features, MapGraph
 from imgnav.localise.global_descriptors import colour_descriptor, thumbnail_descriptor, working_grey
 from imgnav.localise.index import RetrievalIndex, train_index
 from imgnav.localise.localiser import Candidate, Localisation, Localiser, verified_score
+from imgnav.localise.seqslam import difference_matrix, frame_columns, seqslam_nodes
 from imgnav.localise.sequence import hmm_nodes
 from imgnav.params import Params
 from imgnav.robot import RobotModel
@@ -564,8 +566,19 @@ def brute_force(ref: Reference) -> Run:
     return single_image(answer)
 
 
-def sequence_method(causal: bool) -> Method:
-    """The localiser's candidates re-decided by the HMM over the query sequence (as ``localise --sequence``)."""
+def _seqslam(ref: Reference, queries: Sequence[Query], causal: bool) -> list[int]:
+    """SeqSLAM's node for each query (as ``localise --sequence --sequence-method seqslam``): a query stop's
+    views averaged into one frame."""
+    vectors = np.stack([ref.index.encode(q.features) for q in queries])
+    d = difference_matrix(vectors, ref.index.vectors, ref.index.keys, len(ref.graph.nodes))
+    sizes = [len(list(group)) for _stop, group in groupby(queries, key=lambda q: q.stop)]
+    frames = seqslam_nodes(frame_columns(d, sizes), ref.params.localise, causal)
+    return [node for node, size in zip(frames, sizes, strict=True) for _ in range(size)]
+
+
+def sequence_method(causal: bool, method: str = "hmm") -> Method:
+    """The localiser's candidates re-decided over the query sequence by the HMM or SeqSLAM (as ``localise
+    --sequence [--sequence-method seqslam]``)."""
 
     def make(ref: Reference) -> Run:
         loc = Localiser(ref.graph, ref.index, ref.params)
@@ -578,7 +591,10 @@ def sequence_method(causal: bool) -> Method:
                 for c in r.candidates if r is not None else ():
                     by_node[c.node] = max(by_node.get(c.node, 0.0), float(c.score))
                 scores.append(by_node)
-            nodes = hmm_nodes(scores, ref.graph, ref.params.localise, causal)
+            if method == "seqslam":
+                nodes = _seqslam(ref, queries, causal)
+            else:
+                nodes = hmm_nodes(scores, ref.graph, ref.params.localise, causal)
             out = []
             for q, r, node in zip(queries, results, nodes, strict=True):
                 if r is None:
@@ -624,6 +640,8 @@ METHODS: dict[str, Method] = {
     "fusion: dense + thumb + colour": fusion_method({"thumbnail": 0.2, "colour": 0.1}),
     "sequence HMM": sequence_method(causal=False),
     "sequence HMM (causal)": sequence_method(causal=True),
+    "sequence SeqSLAM": sequence_method(causal=False, method="seqslam"),
+    "sequence SeqSLAM (causal)": sequence_method(causal=True, method="seqslam"),
 }
 BASELINE = "brute force (baseline)"
 

@@ -96,8 +96,8 @@ class GraphParams:
 class LocaliseParams:
     """Place recognition: a global-descriptor shortlist, then verified SIFT matches re-rank it."""
 
-    vocabulary_size: int = 128  # VLAD visual words (k-means centres of RootSIFT descriptors): lab-query recall@1
-    # 0.956 against 0.959 at 256, a quarter of the index's fixed bytes (benchmarks/localise_index_size.py)
+    vocabulary_size: int = 256  # the "sift" index's VLAD words (k-means centres of RootSIFT): at 128 lab-query
+    # recall@1 fell from 0.92 to 0.84 at 100k stored views (benchmarks/run.py localise); the dense index has its own
     pca_dims: int = 192  # VLAD (words x 128) projected to this many dimensions, learned on the map
     train_max_descriptors: int = 50_000  # descriptors sampled to learn the vocabulary
     # The global descriptor (imgnav/localise/global_descriptors.py): "dense" grid RootSIFT of each image at one
