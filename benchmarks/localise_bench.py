@@ -47,7 +47,8 @@ from imgnav.api.graph import build_graph
 from imgnav.graph.build import JPEG_QUALITY
 from imgnav.graph.features import SiftExtractor, descriptor_matrix
 from imgnav.graph.model import Features, MapGraph, Node, View
-from imgnav.localise.index import RetrievalIndex, query_descriptor_sets, train_index
+from imgnav.localise.index import RetrievalIndex, query_descriptor_sets
+from imgnav.localise.index_train import train_index
 from imgnav.localise.localiser import Localiser, verified_score
 from imgnav.params import Params
 from imgnav.session import Frame

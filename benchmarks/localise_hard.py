@@ -13,7 +13,7 @@ What it renders (fixed seeds: the same images every run):
   noise and all) drives ``sample_runs/routes/lab-teach.csv`` through the ``lab`` world, stopping
   every 0.5 m ([S08] Alg. 1), and photographs the zero-tilt panorama of 8 x 45 deg at 320x240 with
   the robot's 50 deg camera and the sample runs' JPEG 85. :class:`imgnav.graph.build.SequenceBuilder`
-  turns the stops into the map and :func:`imgnav.localise.index.train_index` trains its retrieval
+  turns the stops into the map and :func:`imgnav.localise.index_train.train_index` trains its retrieval
   index, as ``graph build`` does.
 - Query pass, built to fail the way a real low-resolution robot camera does:
   - 160x120 (``QUERY_SIZE``): a quarter of the pixels; SIFT finds few and small keypoints.
@@ -108,7 +108,8 @@ from imgnav.graph.build import SequenceBuilder, Stop
 from imgnav.graph.features import SiftExtractor, descriptor_matrix
 from imgnav.graph.model import Features, MapGraph
 from imgnav.localise.global_descriptors import colour_descriptor, thumbnail_descriptor, working_grey
-from imgnav.localise.index import RetrievalIndex, train_index
+from imgnav.localise.index import RetrievalIndex
+from imgnav.localise.index_train import train_index
 from imgnav.localise.localiser import Candidate, Localisation, Localiser, verified_score
 from imgnav.localise.seqslam import difference_matrix, frame_columns, seqslam_nodes
 from imgnav.localise.sequence import hmm_nodes

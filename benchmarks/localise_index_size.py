@@ -7,7 +7,7 @@ scores (the stored view within 1 m and 45 deg of the query's true camera). For e
 prints recall@1, the global descriptor's own recall@1 (the index's top hit, before verification),
 the index's fixed bytes (vocabulary, PCA mean and basis) and its bytes per stored view. float16
 variants round the stored arrays through float16, as the map file stores them
-(:data:`imgnav.adapters.map_schema.INDEX_HALF`). Slow (about a minute a variant): not in ``make bench``.
+(:data:`imgnav.adapters.map_index.INDEX_HALF`). Slow (about a minute a variant): not in ``make bench``.
 """
 
 from __future__ import annotations
@@ -23,7 +23,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import localise_bench as lb
 
 from imgnav.api.graph import build_graph
-from imgnav.localise.index import RetrievalIndex, train_index
+from imgnav.localise.index import RetrievalIndex
+from imgnav.localise.index_train import train_index
 from imgnav.localise.localiser import Localiser
 from imgnav.params import Params
 

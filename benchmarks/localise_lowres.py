@@ -20,7 +20,7 @@ import numpy as np
 from imgnav.adapters.mcap import open_session
 from imgnav.api.graph import build_graph
 from imgnav.graph.model import MapGraph
-from imgnav.localise.index import train_index
+from imgnav.localise.index_train import train_index
 from imgnav.localise.localiser import Localiser
 from imgnav.params import Params
 from imgnav.session import Frame, Pose2D

@@ -20,17 +20,16 @@ from pathlib import Path
 import h5py
 
 from imgnav import __version__
+from imgnav.adapters.map_index import read_index, write_index
 from imgnav.adapters.map_schema import (
     BUILD_HINT,
     SCHEMA_VERSION,
     FeatureCompression,
     check_header,
     read_graph,
-    read_index,
     read_sources,
     str_attr,
     write_graph,
-    write_index,
 )
 from imgnav.errors import MappingError
 from imgnav.graph.model import MapGraph

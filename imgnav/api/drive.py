@@ -34,7 +34,8 @@ from imgnav.control.explore import ExplorePolicy, ExploreStop, explore
 from imgnav.errors import ConfigError, LocalisationError, MappingError
 from imgnav.graph.model import MapGraph
 from imgnav.graph.plan import station_nodes
-from imgnav.localise.index import RetrievalIndex, train_index
+from imgnav.localise.index import RetrievalIndex
+from imgnav.localise.index_train import train_index
 from imgnav.localise.localiser import Localiser
 from imgnav.params import Params
 from imgnav.robot import Robot, RobotModel

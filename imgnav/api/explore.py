@@ -38,7 +38,8 @@ from imgnav.control.explore import ExploreEnd, ExplorePolicy, ExploreResult, exp
 from imgnav.errors import InputError, LocalisationError
 from imgnav.evaluation.explore import coverage_floor, score_exploration
 from imgnav.evaluation.explore_picture import draw_coverage
-from imgnav.localise.index import RetrievalIndex, train_index
+from imgnav.localise.index import RetrievalIndex
+from imgnav.localise.index_train import train_index
 from imgnav.params import Params
 from imgnav.robot import Robot, RobotModel
 from imgnav.sim.sim_robot import SimRobot

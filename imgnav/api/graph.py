@@ -27,7 +27,8 @@ from imgnav.graph.draw import draw_map
 from imgnav.graph.model import MapGraph, NodeFlag
 from imgnav.graph.panorama import draw_node
 from imgnav.graph.summary import graph_stats, growth_curve
-from imgnav.localise.index import RetrievalIndex, train_index
+from imgnav.localise.index import RetrievalIndex
+from imgnav.localise.index_train import train_index
 from imgnav.params import Params
 from imgnav.robot import RobotModel
 from imgnav.session import CameraCalibration, Frame

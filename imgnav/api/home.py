@@ -21,7 +21,8 @@ from imgnav.errors import InputError, LocalisationError, MappingError
 from imgnav.evaluation.home import HomeEval, evaluate_homing, sample_starts
 from imgnav.graph.model import MapGraph
 from imgnav.graph.plan import station_nodes
-from imgnav.localise.index import RetrievalIndex, train_index
+from imgnav.localise.index import RetrievalIndex
+from imgnav.localise.index_train import train_index
 from imgnav.localise.localiser import Localiser
 from imgnav.params import Params
 from imgnav.robot import RobotModel

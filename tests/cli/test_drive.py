@@ -33,7 +33,7 @@ from imgnav.api.graph import BuildOptions, build_graph
 from imgnav.api.home import ROUTES
 from imgnav.api.sim import RecordRequest, record_to_file
 from imgnav.graph.plan import station_nodes
-from imgnav.localise.index import train_index
+from imgnav.localise.index_train import train_index
 from imgnav.localise.localiser import Localiser
 from imgnav.params import Params
 from imgnav.session import Pose2D

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 
-from imgnav.adapters.map_schema import read_index, write_index
+from imgnav.adapters.map_index import read_index, write_index
 from imgnav.errors import LocalisationError
 from imgnav.graph.features import SiftExtractor
 from imgnav.graph.model import Features, MapGraph, Node, View
@@ -24,7 +24,8 @@ from imgnav.localise.global_descriptors import (
     valid_area,
     working_grey,
 )
-from imgnav.localise.index import QueryFeatures, train_index
+from imgnav.localise.index import QueryFeatures
+from imgnav.localise.index_train import train_index
 from imgnav.localise.localiser import Localiser
 from imgnav.params import LocaliseParams, Params
 

@@ -10,7 +10,8 @@ from numpy.typing import NDArray
 from imgnav.errors import LocalisationError
 from imgnav.graph.features import descriptor_matrix
 from imgnav.graph.model import Features
-from imgnav.localise.index import RetrievalIndex, train_index, vlad
+from imgnav.localise.index import RetrievalIndex, vlad
+from imgnav.localise.index_train import train_index
 from imgnav.params import LocaliseParams
 
 PARAMS = LocaliseParams(vocabulary_size=8, pca_dims=16)
