@@ -15,6 +15,7 @@ from imgnav.sim.robot import RobotParams
 SAMPLE_RUNS = Path(__file__).resolve().parents[2] / "sample_runs"
 
 
+@pytest.mark.slow  # 8 s: the generator changes only with `make sample-runs`; run `pytest -m slow` after editing it
 def test_same_seed_same_bytes(tmp_path: Path) -> None:
     params = RecordParams(robot=RobotParams(body=RobotModel(panorama_pans=4)))
     request = RecordRequest("aibo-arena", stops=3, seed=11, params=params)

@@ -52,6 +52,7 @@ def test_sample_run_opens_in_rosbags(name: str) -> None:
     assert len(scan.ranges) == 320 and scan.range_max > 0
 
 
+@pytest.mark.slow  # 22 s for the three runs: the committed sample runs change only with `make sample-runs`
 @pytest.mark.parametrize("name", NAMES)
 def test_sift_finds_100_keypoints_on_90_percent_of_zero_tilt_frames(name: str) -> None:
     sift = cv2.SIFT_create()
