@@ -109,6 +109,8 @@ def _stop_server(process: subprocess.Popen[str]) -> str:
     return err
 
 
+@pytest.mark.slow  # 27 s; the same loop and recording are checked in process by tests/api/test_replay.py, the link
+# by this file's goto and failure tests
 def test_drive_explore_records_a_session_and_writes_a_map(served: tuple[str, str, Path, subprocess.Popen[str]],
                                                           tmp_path: Path) -> None:  # fmt: skip
     port, camera, calib, _process = served

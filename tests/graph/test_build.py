@@ -59,6 +59,7 @@ def test_a_wrong_truth_run_scores_badly(lab_map: Path) -> None:
     assert result.summary.edges == 0 or result.summary.median_direction_deg > 10.0 or result.unmatched_edges > 0
 
 
+@pytest.mark.slow  # 14 s: run `pytest -m slow` after changing loop closure (graph.loop_* params, SequenceBuilder)
 def test_sequence_builder_closes_the_lab_loop() -> None:
     graph, _report = build_graph([RUNS / "lab-teach.mcap"])
     kinds = [e.kind for e in graph.edges.values()]

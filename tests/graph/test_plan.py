@@ -177,6 +177,7 @@ def _nearest(positions: list[tuple[float, float]], xy: tuple[float, float]) -> i
     return min(range(len(positions)), key=lambda k: math.dist(positions[k], xy))
 
 
+@pytest.mark.slow  # 20 s (the corridor-t map); the planner's property test on random graphs covers Dijkstra itself
 @pytest.mark.parametrize("weights", ["s08", "m07"])
 def test_corridor_route_from_end_to_end_passes_the_junction(
     corridor_map: tuple[MapGraph, list[tuple[float, float]]], weights: str
