@@ -101,6 +101,9 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from localise_bench import Place  # the correct-answer rule: 1 m and 45 deg, as the lab-query benchmark
+
 from imgnav.adapters.pose_table import read_waypoints
 from imgnav.adapters.world_files import load_world
 from imgnav.errors import LocalisationError
@@ -132,8 +135,6 @@ F32 = NDArray[np.float32]
 WORLD = "lab"
 ROUTE = Path(__file__).resolve().parents[1] / "sample_runs" / "routes" / "lab-teach.csv"
 SEED = 23
-NEAR_M = 1.0
-NEAR_RAD = math.radians(45.0)
 TOP_K = 5
 
 # the reference pass: the sample runs' camera and recording
@@ -187,19 +188,6 @@ VALIDATION = Variant("office (validation)", "office", ROUTE.parent / "office.csv
     "coffee table": Move(0.35, -0.1, 0.0),
     "planter 2": Move(-0.5, 0.0, 0.0),
 }, 71)  # fmt: skip
-
-
-@dataclass(frozen=True, slots=True)
-class Place:
-    """Where a camera was: robot position (m, world frame) and camera heading (yaw + pan, rad)."""
-
-    x_m: float
-    y_m: float
-    heading_rad: float
-
-    def near(self, other: Place) -> bool:
-        turn = abs(math.remainder(self.heading_rad - other.heading_rad, 2.0 * math.pi))
-        return math.hypot(self.x_m - other.x_m, self.y_m - other.y_m) <= NEAR_M and turn <= NEAR_RAD
 
 
 @dataclass(frozen=True, slots=True, eq=False)

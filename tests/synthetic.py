@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from imgnav.adapters.mcap import ImageFormat, SessionWriter
+from imgnav.perception.floor import FloorModel
 from imgnav.session import CameraCalibration, Frame, GroundTruth, HeadAngles, Pose2D
 from imgnav.sim.world import Material, MaterialKind, Obstacle, Wall, World
 
@@ -71,3 +72,20 @@ def box_world(*obstacles: Obstacle, walls: bool = True, size_m: float = 4.0) -> 
         ceiling=Material(MaterialKind.CEILING, (0.9, 0.9, 0.9)),
         obstacles=obstacles,
     )
+
+
+def carried_floor_model(world: str, start: Pose2D, views: int = 4) -> FloorModel:
+    """A floor model as an explorer carries it: ``views`` floor views (30 deg tilt) of open floor, 0.25 m apart
+    from ``start`` in a built-in world."""
+    from imgnav.adapters.world_files import load_world
+    from imgnav.perception.floor import segment_floor
+    from imgnav.sim.sim_robot import SimRobot
+
+    robot = SimRobot(load_world(world), start=start, seed=0)
+    model = None
+    for _ in range(views):
+        model = segment_floor(robot.capture(0.0, math.radians(30.0)).image, model).model
+        robot.move(0.25)
+    assert model is not None
+    return model
+

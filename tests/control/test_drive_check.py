@@ -6,6 +6,7 @@ import dataclasses
 import math
 
 import pytest
+from synthetic import carried_floor_model
 
 from imgnav.adapters.world_files import load_world
 from imgnav.control.anchor import AnchoredRobot
@@ -14,7 +15,7 @@ from imgnav.control.explore import ExplorePolicy, explore
 from imgnav.control.explore_route import follow_route
 from imgnav.control.explore_run import ExploreRun
 from imgnav.params import GuardParams, Params
-from imgnav.perception.floor import FloorModel, segment_floor
+from imgnav.perception.floor import FloorModel
 from imgnav.session import Pose2D
 from imgnav.sim.sim_robot import SimRobot
 
@@ -22,14 +23,8 @@ TILT = math.radians(30.0)
 
 
 def _carried_model(world: str, start: Pose2D) -> FloorModel:
-    """A floor model as an explorer carries it: four views of open floor, 0.25 m apart from ``start``."""
-    robot = SimRobot(load_world(world), start=start, seed=0)
-    model = None
-    for _ in range(4):
-        model = segment_floor(robot.capture(0.0, TILT).image, model).model
-        robot.move(0.25)
-    assert model is not None
-    return model
+    """A floor model as an explorer carries it (:func:`synthetic.carried_floor_model`)."""
+    return carried_floor_model(world, start)
 
 
 @pytest.fixture(scope="module")

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from synthetic import carried_floor_model
 
 from imgnav.adapters.world_files import load_world
 from imgnav.control.anchor import AnchoredRobot
@@ -41,14 +42,8 @@ SHOWN_ELSEWHERE = {
 
 @cache
 def _model(world: str, x: float, y: float, yaw: float) -> FloorModel:
-    """A floor model as an explorer carries it: four views of open floor, 0.25 m apart."""
-    robot = SimRobot(load_world(world), start=Pose2D(x, y, yaw), seed=0)
-    model = None
-    for _ in range(4):
-        model = segment_floor(robot.capture(0.0, TILT).image, model).model
-        robot.move(0.25)
-    assert model is not None
-    return model
+    """A floor model as an explorer carries it (:func:`synthetic.carried_floor_model`), once per place."""
+    return carried_floor_model(world, Pose2D(x, y, yaw))
 
 
 @cache
